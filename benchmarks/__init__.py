@@ -1,0 +1,1 @@
+"""Benchmarks run by ``make bench``: one ``bench_*.py`` module per subject."""

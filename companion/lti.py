@@ -1,0 +1,84 @@
+"""Discrete-time linear filters built from continuous transfer functions.
+
+A ``DiscreteLTI`` is the state-space realisation of num(s)/den(s), discretised once with
+scipy (Tustin by default, so filter poles and the integrator keep their continuous
+character at any step), then stepped one sample at a time. It can hold N systems of the
+same order at once, one per run, so a batch of simulations steps every filter in a
+single vectorised operation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy import signal
+
+TransferFunction = tuple[Sequence[float], Sequence[float]]
+
+
+class DiscreteLTI:
+    """N single-input single-output systems x' = A x + B u, y = C x + D u at step dt."""
+
+    def __init__(self, systems: Sequence[TransferFunction], dt: float,
+                 method: str = "bilinear") -> None:
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        if not systems:
+            raise ValueError("DiscreteLTI needs at least one transfer function")
+        mats = []
+        for num, den in systems:
+            num = np.atleast_1d(np.asarray(num, dtype=float))
+            den = np.atleast_1d(np.asarray(den, dtype=float))
+            if len(num) > len(den):
+                raise ValueError(f"transfer function {num.tolist()}/{den.tolist()} is improper")
+            A, B, C, D = signal.tf2ss(num, den)
+            Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, D), dt, method=method)
+            mats.append((Ad, Bd[:, 0], Cd[0, :], Dd[0, 0]))
+        orders = {m[0].shape[0] for m in mats}
+        if len(orders) != 1:
+            raise ValueError(f"all systems of one DiscreteLTI must share an order, got {sorted(orders)}")
+        self.dt = dt
+        self.A = np.stack([m[0] for m in mats])  # (N, n, n)
+        self.B = np.stack([m[1] for m in mats])  # (N, n)
+        self.C = np.stack([m[2] for m in mats])  # (N, n)
+        self.D = np.array([m[3] for m in mats])  # (N,)
+        self.x = np.zeros_like(self.B)
+
+    @classmethod
+    def from_tf(cls, num: Sequence[float], den: Sequence[float], dt: float,
+                method: str = "bilinear") -> "DiscreteLTI":
+        """One system num(s)/den(s), coefficients in descending powers of s."""
+        return cls([(num, den)], dt, method)
+
+    @property
+    def count(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def order(self) -> int:
+        return self.A.shape[1]
+
+    def step(self, u: float | np.ndarray) -> np.ndarray:
+        """Output at this sample for input u, then advance the state by one step."""
+        u = np.asarray(u, dtype=float)
+        y = np.einsum("ki,ki->k", self.C, self.x) + self.D * u
+        self.x = np.einsum("kij,kj->ki", self.A, self.x) + self.B * u[..., None]
+        return y
+
+    def settle(self, u: float | np.ndarray) -> None:
+        """Put the state where a constant input u would have left it (needs no pole at z = 1)."""
+        u = np.broadcast_to(np.asarray(u, dtype=float), (self.count,))
+        eye = np.eye(self.order)
+        self.x = np.stack([np.linalg.solve(eye - A, B * ui) for A, B, ui in zip(self.A, self.B, u)])
+
+    def set_output(self, y: float | np.ndarray) -> None:
+        """Choose the least-norm state whose output, with zero input, is y."""
+        y = np.broadcast_to(np.asarray(y, dtype=float), (self.count,))
+        self.x = np.stack([C * yi / (C @ C) for C, yi in zip(self.C, y)])
+
+    def dc_gain(self) -> np.ndarray:
+        eye = np.eye(self.order)
+        return np.array([C @ np.linalg.solve(eye - A, B) + D
+                         for A, B, C, D in zip(self.A, self.B, self.C, self.D)])
+

@@ -1,0 +1,128 @@
+"""A small declarative validator for the project's YAML files (configs, cases, scenarios).
+
+A schema is a dict of key -> ``Field`` (or a nested schema dict). ``validate`` returns a
+new dict with defaults filled in, or raises ``ConfigError`` naming the offending key by
+its dotted path, so every CLI can print one clear line and exit with code 2.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+REQUIRED = object()
+
+
+class ConfigError(ValueError):
+    """A config value is missing, unknown, of the wrong type or out of range."""
+
+    def __init__(self, key: str, message: str, source: str | None = None) -> None:
+        self.key = key
+        self.source = source
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}{key}: {message}")
+
+
+@dataclass(frozen=True)
+class Field:
+    """One key: its type (float, int, str, bool, list, dict), default and limits."""
+
+    kind: type | tuple[type, ...]
+    default: Any = REQUIRED
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: tuple[Any, ...] | None = None
+    check: Callable[[Any], str | None] | None = None  # returns an error message or None
+    doc: str = ""
+
+    def coerce(self, key: str, value: Any) -> Any:
+        kinds = self.kind if isinstance(self.kind, tuple) else (self.kind,)
+        if value is None and self.default is None:
+            return None
+        if float in kinds and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if isinstance(value, bool) and bool not in kinds:
+            raise ConfigError(key, f"expected {_names(kinds)}, got a boolean ({value!r})")
+        if not isinstance(value, kinds):
+            raise ConfigError(key, f"expected {_names(kinds)}, got {type(value).__name__} ({value!r})")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(key, f"must be a finite number, got {value!r}")
+        if self.choices is not None and value not in self.choices:
+            raise ConfigError(key, f"must be one of {list(self.choices)}, got {value!r}")
+        if self.minimum is not None and value < self.minimum:
+            raise ConfigError(key, f"must be >= {self.minimum}, got {value!r}")
+        if self.maximum is not None and value > self.maximum:
+            raise ConfigError(key, f"must be <= {self.maximum}, got {value!r}")
+        if self.check is not None:
+            problem = self.check(value)
+            if problem:
+                raise ConfigError(key, problem)
+        return value
+
+
+Schema = Mapping[str, "Field | Schema"]
+
+
+def _names(kinds: tuple[type, ...]) -> str:
+    words = {float: "a number", int: "an integer", str: "a string", bool: "true or false",
+             list: "a list", dict: "a mapping"}
+    return " or ".join(words.get(k, k.__name__) for k in kinds)
+
+
+def validate(data: Any, schema: Schema, prefix: str = "", source: str | None = None) -> dict[str, Any]:
+    """Check ``data`` against ``schema``; return it with defaults filled in."""
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(prefix or "<top>", f"expected a mapping, got {type(data).__name__}", source)
+    unknown = sorted(set(data) - set(schema))
+    if unknown:
+        key = f"{prefix}{unknown[0]}"
+        raise ConfigError(key, f"unknown key (known keys here: {', '.join(sorted(schema))})", source)
+    out: dict[str, Any] = {}
+    for name, rule in schema.items():
+        key = f"{prefix}{name}"
+        if isinstance(rule, Mapping):
+            out[name] = validate(data.get(name), rule, key + ".", source)
+            continue
+        if name not in data:
+            if rule.default is REQUIRED:
+                raise ConfigError(key, "missing required key", source)
+            out[name] = rule.default
+            continue
+        try:
+            out[name] = rule.coerce(key, data[name])
+        except ConfigError as err:
+            raise ConfigError(err.key, str(err).split(": ", 1)[1], source) from None
+    return out
+
+
+def load_yaml(path: str | Path) -> Any:
+    """Read a YAML file; a syntax error becomes a ConfigError naming the file and line."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError("<file>", f"cannot read: {err.strerror}", str(path)) from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark else "<yaml>"
+        raise ConfigError(where, f"invalid YAML: {getattr(err, 'problem', err)}", str(path)) from None
+
+
+def merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:
+    """Deep-merge two mappings: keys of ``override`` win, nested mappings merge."""
+    out = dict(base)
+    for key, value in override.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = value
+    return out

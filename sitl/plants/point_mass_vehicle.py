@@ -1,0 +1,64 @@
+"""The point-mass plant behind the SITL bridge: the paper's equations as a ``Plant``.
+
+The bank follows the command through a first-order lag (the vehicle's roll loop, time
+constant configurable, default 0.1 s); CL is held at the configured value. Attitude is
+that of the velocity vector (pitch = gamma, yaw = air-relative heading, no sideslip);
+a point mass has no angle of attack, so ``alpha`` is reported as NaN.
+"""
+
+from __future__ import annotations
+
+import math
+
+from sitl.plants.base import InitialState, VehicleState
+from sitl.plants.point_mass import GliderParams, PointMassPlant, derivatives
+from sitl.wind import WindProfile
+
+
+class PointMassVehicle:
+    def __init__(self, wind: WindProfile, initial: InitialState, params: GliderParams = GliderParams(),
+                 dt: float = 1e-3, bank_time_constant: float = 0.1) -> None:
+        if bank_time_constant < 0:
+            raise ValueError(f"bank_time_constant must be >= 0, got {bank_time_constant}")
+        self.wind = wind
+        self.params = params
+        self.dt = dt
+        self._plant = PointMassPlant(wind, initial.as_list(), params, dt, bank_time_constant)
+
+    @property
+    def t(self) -> float:
+        return self._plant.t
+
+    @property
+    def ditched(self) -> bool:
+        return bool(self._plant.ditched)
+
+    @property
+    def ditch_time(self) -> float | None:
+        d = self._plant.ditch_time[0]
+        return None if math.isnan(d) else float(d)
+
+    def step(self, bank_command: float) -> None:
+        self._plant.step(bank_command)
+
+    def state(self) -> VehicleState:
+        x, y, z, V, gamma, psi = (float(v) for v in self._plant.state)
+        phi = float(self._plant.bank)
+        p = self.params
+        xdot, ydot, zdot, _, gammadot, psidot = derivatives((x, y, z, V, gamma, psi), phi, self.wind, p)
+        yaw = (math.pi / 2 - psi) % (2 * math.pi)
+        # Body rates of a coordinated turn: Euler rates (phi_dot ~ 0, theta_dot, psi_dot_ned)
+        yaw_rate = -psidot
+        q = gammadot * math.cos(phi) + yaw_rate * math.cos(gamma) * math.sin(phi)
+        r = -gammadot * math.sin(phi) + yaw_rate * math.cos(gamma) * math.cos(phi)
+        qS = 0.5 * p.rho * V * V * p.wing_area
+        return VehicleState(
+            t=self.t, x=x, y=y, z=z, V=V, gamma=gamma, psi=psi,
+            roll=phi, pitch=gamma, yaw=yaw, p=0.0, q=q, r=r,
+            v_north=ydot, v_east=xdot, v_down=-zdot,
+            wind_north=-float(self.wind.speed(z)), wind_east=0.0,
+            alpha=math.nan, CL=p.CL, load_factor=qS * p.CL / (p.mass * p.g),
+        )
+
+    def close(self) -> None:
+        pass
