@@ -1,0 +1,12 @@
+# Paper case 2 (log wind, objective J1), ESC1: the paper's table
+# "Parameters used in ESC1 structure", verbatim. The paper flies without an envelope;
+# these presets keep the companion's default envelope unless a config widens it.
+controller: esc1
+objective: j1
+esc1:
+  omega: 5.0     # omega_1, rad/s
+  a: 0.2         # a_1, dither amplitude, rad
+  b: 0.8         # b_1, demodulation amplitude
+  phase: -1.9    # phi_phase_1, rad: demodulation b sin(omega t + phase)
+  k: 1.8         # k_1, integrator gain
+  h: 0.4         # high-pass s/(s+h), rad/s

@@ -1,0 +1,13 @@
+# Paper case 1: logistic wind, objective j1 (energy gain).
+# Initial state: the paper's table "Initial condition for various simulation cases";
+# wind parameters: its table "Wind model parameters". The controllers are the presets
+# case1-esc1 and case1-esc2 (companion/presets).
+case: 1
+wind: logistic
+initial:
+  x: -16.0      # m, East
+  y: 15.0      # m, North
+  z: 10.0      # m, height above the sea
+  V: 14.0      # m/s, airspeed
+  gamma: -0.7  # rad, air-relative flight path angle
+  psi: -0.1    # rad, air-relative heading from East
