@@ -7,7 +7,7 @@ as presets (``companion/presets/caseN-escM.yaml``).
 
 from __future__ import annotations
 
-from importlib import resources
+from pathlib import Path
 from typing import Any
 
 from companion.esc import AugmentedESC, ClassicESC
@@ -84,14 +84,15 @@ def build_disturbance(config: dict[str, Any]) -> UniformDisturbance | None:
     return UniformDisturbance(d["fraction"], d["seed"]) if d["fraction"] > 0 else None
 
 
+PRESET_FOLDER = Path(__file__).with_name("presets")
+
+
 def preset_names() -> list[str]:
-    folder = resources.files("companion") / "presets"
-    return sorted(p.name.removesuffix(".yaml") for p in folder.iterdir() if p.name.endswith(".yaml"))
+    return sorted(p.stem for p in PRESET_FOLDER.glob("*.yaml"))
 
 
 def load_preset(name: str) -> dict[str, Any]:
     """The raw mapping of a shipped preset such as ``case1-esc2``."""
     if name not in preset_names():
         raise ConfigError("preset", f"unknown preset {name!r}; shipped: {', '.join(preset_names())}")
-    path = resources.files("companion") / "presets" / f"{name}.yaml"
-    return load_yaml(str(path))
+    return load_yaml(PRESET_FOLDER / f"{name}.yaml")

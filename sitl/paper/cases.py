@@ -9,7 +9,6 @@ leaves open (cycle length, step), the same for every case.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +59,7 @@ class PaperCase:
 
 
 def _folder() -> Path:
-    return Path(str(resources.files("sitl") / "paper" / "cases"))
+    return Path(__file__).with_name("cases")
 
 
 def parse_case(data: Any, source: str) -> PaperCase:

@@ -92,7 +92,11 @@ class Plant(Protocol):
     def ditch_time(self) -> float | None: ...
 
     def step(self, bank_command: float) -> None:
-        """Advance one physics step, the vehicle's own loops tracking ``bank_command`` (rad)."""
+        """Advance one physics step, the vehicle's own loops tracking ``bank_command``.
+
+        ``bank_command`` is a NED roll angle (rad, right wing down positive), as MAVLink
+        carries it. (The paper's phi has the opposite sign: phi_paper = -roll.)
+        """
 
     def state(self) -> VehicleState: ...
 

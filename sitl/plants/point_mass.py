@@ -149,6 +149,7 @@ class PointMassPlant:
         n = self.state.shape[1] if self._batch else 1
         self.ditch_time = np.full(n, np.nan)
         self.bank = np.zeros(n) if self._batch else 0.0
+        self._t0, self._steps = self.t, 0
 
     @property
     def ditched(self) -> np.ndarray | bool:
@@ -177,12 +178,12 @@ class PointMassPlant:
             new = s + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
             alive = np.isnan(self.ditch_time)
             crossed = alive & ((new[2] <= 0) | ~np.all(np.isfinite(new), axis=0) | (new[3] <= 0))
-            self.ditch_time[crossed] = self.t + dt
+            self.ditch_time[crossed] = self._t0 + (self._steps + 1) * dt
             keep = alive & ~crossed
             self.state = np.where(keep, new, s)
         else:
             if not np.isnan(self.ditch_time[0]):
-                self.t += dt
+                self._advance_clock()
                 return
             s = tuple(self.state)
             k1 = self._f(s, phi)
@@ -192,10 +193,15 @@ class PointMassPlant:
             new = tuple(a + dt / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
                         for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4))
             if new[2] <= 0 or new[3] <= 0 or not all(math.isfinite(v) for v in new):
-                self.ditch_time[0] = self.t + dt
+                self.ditch_time[0] = self._t0 + (self._steps + 1) * dt
             else:
                 self.state = np.array(new)
-        self.t += dt
+        self._advance_clock()
+
+    def _advance_clock(self) -> None:
+        # t = t0 + k dt, not a running sum, so step k lands exactly on k dt.
+        self._steps += 1
+        self.t = self._t0 + self._steps * self.dt
 
     def energy(self) -> Any:
         return specific_energy(self.state[2], self.state[3], self.params.g)

@@ -1,6 +1,9 @@
 """The point-mass plant behind the SITL bridge: the paper's equations as a ``Plant``.
 
-The bank follows the command through a first-order lag (the vehicle's roll loop, time
+Bank sign: the paper's phi turns the glider towards increasing psi (counter-clockwise seen
+from above, a LEFT turn), whereas a MAVLink/NED roll is positive right wing down (a right
+turn). The Plant protocol speaks NED roll, so this adapter converts once:
+phi_paper = -roll_ned. The bank follows the command through a first-order lag (the vehicle's roll loop, time
 constant configurable, default 0.1 s); CL is held at the configured value. Attitude is
 that of the velocity vector (pitch = gamma, yaw = air-relative heading, no sideslip);
 a point mass has no angle of attack, so ``alpha`` is reported as NaN.
@@ -39,22 +42,25 @@ class PointMassVehicle:
         return None if math.isnan(d) else float(d)
 
     def step(self, bank_command: float) -> None:
-        self._plant.step(bank_command)
+        """Advance one step towards the NED roll ``bank_command`` (rad, right wing down +)."""
+        self._plant.step(-bank_command)
 
     def state(self) -> VehicleState:
         x, y, z, V, gamma, psi = (float(v) for v in self._plant.state)
-        phi = float(self._plant.bank)
+        phi_paper = float(self._plant.bank)
+        roll = -phi_paper
         p = self.params
-        xdot, ydot, zdot, _, gammadot, psidot = derivatives((x, y, z, V, gamma, psi), phi, self.wind, p)
+        xdot, ydot, zdot, _, gammadot, psidot = derivatives((x, y, z, V, gamma, psi), phi_paper, self.wind, p)
         yaw = (math.pi / 2 - psi) % (2 * math.pi)
-        # Body rates of a coordinated turn: Euler rates (phi_dot ~ 0, theta_dot, psi_dot_ned)
+        # Body rates from the Euler rates (roll rate neglected, pitch = gamma, yaw rate = -psidot).
         yaw_rate = -psidot
-        q = gammadot * math.cos(phi) + yaw_rate * math.cos(gamma) * math.sin(phi)
-        r = -gammadot * math.sin(phi) + yaw_rate * math.cos(gamma) * math.cos(phi)
+        p_rate = -yaw_rate * math.sin(gamma)
+        q = gammadot * math.cos(roll) + yaw_rate * math.cos(gamma) * math.sin(roll)
+        r = -gammadot * math.sin(roll) + yaw_rate * math.cos(gamma) * math.cos(roll)
         qS = 0.5 * p.rho * V * V * p.wing_area
         return VehicleState(
             t=self.t, x=x, y=y, z=z, V=V, gamma=gamma, psi=psi,
-            roll=phi, pitch=gamma, yaw=yaw, p=0.0, q=q, r=r,
+            roll=roll, pitch=gamma, yaw=yaw, p=p_rate, q=q, r=r,
             v_north=ydot, v_east=xdot, v_down=-zdot,
             wind_north=-float(self.wind.speed(z)), wind_east=0.0,
             alpha=math.nan, CL=p.CL, load_factor=qS * p.CL / (p.mass * p.g),
