@@ -8,6 +8,8 @@ as presets (``companion/presets/caseN-escM.yaml``).
 from __future__ import annotations
 
 from pathlib import Path
+
+import numpy as np
 from typing import Any
 
 from companion.esc import AugmentedESC, ClassicESC
@@ -67,16 +69,21 @@ def validate_controller(data: dict[str, Any], source: str | None = None, prefix:
     return out
 
 
-def build_esc(config: dict[str, Any], dt: float) -> ClassicESC | AugmentedESC:
-    """The ESC a validated controller config describes, discretised at step dt (s)."""
+def build_esc(config: dict[str, Any], dt: float, runs: int = 1) -> ClassicESC | AugmentedESC:
+    """The ESC a validated controller config describes, discretised at step dt (s).
+
+    ``runs`` > 1 gives that many identical, independent loops stepped together.
+    """
     if config["controller"] == "esc1":
         p = config["esc1"]
+        phi_hat0 = np.full(runs, p["phi_hat0"]) if runs > 1 else p["phi_hat0"]
         return ClassicESC(a=p["a"], omega=p["omega"], b=p["b"], phase=p["phase"], k=p["k"],
-                          h=p["h"], dt=dt, lowpass=p["lowpass"], phi_hat0=p["phi_hat0"])
+                          h=p["h"], dt=dt, lowpass=p["lowpass"], phi_hat0=phi_hat0)
     p = config["esc2"]
+    phi_hat0 = np.full(runs, p["phi_hat0"]) if runs > 1 else p["phi_hat0"]
     return AugmentedESC.paper(a=p["a"], omega=p["omega"], b=p["b"], phase=p["phase"], k2=p["k2"],
                               c1=p["c1"], c2=p["c2"], c3=p["c3"], c4=p["c4"], c5=p["c5"],
-                              c6=p["c6"], dt=dt, phi_hat0=p["phi_hat0"])
+                              c6=p["c6"], dt=dt, phi_hat0=phi_hat0)
 
 
 def build_disturbance(config: dict[str, Any]) -> UniformDisturbance | None:

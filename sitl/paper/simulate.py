@@ -93,3 +93,23 @@ def run_case(case: int | PaperCase, controller: str, duration_s: float | None = 
     return PaperRun(label=f"case{case.number}-{controller}", t=t, states=states, phi=phi, J=J,
                     ditch_time=None if math.isnan(ditch) else float(ditch),
                     duration_s=duration_s, params=plant.params)
+
+
+def run_batch(case: int | PaperCase, controller: str, initial_states: np.ndarray,
+              duration_s: float | None = None, dt: float | None = None) -> tuple[np.ndarray, ...]:
+    """Fly N runs of one case's controller together, from the columns of ``initial_states``.
+
+    For parameter sweeps and Monte-Carlo studies: one vectorised loop instead of N.
+    Returns (t, states (6, K, N), phi (K, N), J (K, N), ditch_time (N,), NaN = aloft).
+    """
+    case = load_case(case) if isinstance(case, int) else case
+    conventions = load_conventions()
+    config = case.controller_config(controller)
+    dt = conventions["dt_s"] if dt is None else dt
+    duration_s = conventions["cycle_s"] if duration_s is None else duration_s
+    initial_states = np.asarray(initial_states, dtype=float)
+    plant = PointMassPlant(case.wind, initial_states, dt=dt)
+    esc = build_esc(config, dt, runs=initial_states.shape[1])
+    t, states, phi, J = fly(plant, esc, OBJECTIVES[config["objective"]], duration_s,
+                            build_disturbance(config))
+    return t, states, phi, J, plant.ditch_time.copy()
