@@ -92,3 +92,14 @@ def test_conventions_are_in_one_place():
     conv = load_conventions()
     assert set(conv) == {"cycle_s", "long_run_s", "dt_s"}
     assert run_case(1, "esc1", duration_s=0.01).t[1] == pytest.approx(conv["dt_s"])
+
+
+def test_batch_runs_match_single_runs():
+    from sitl.paper.simulate import run_batch
+
+    x0 = np.array(load_case(1).initial.as_list())
+    starts = np.column_stack([x0, x0 + [0, 0, 1.0, 0.5, 0, 0]])
+    t, states, phi, J, ditch = run_batch(1, "esc1", starts, duration_s=1.5)
+    single = run_case(1, "esc1", duration_s=1.5)
+    assert np.allclose(states[:, :, 0], single.states, rtol=1e-9, atol=1e-9)
+    assert not np.allclose(states[:, -1, 1], single.states[:, -1])
