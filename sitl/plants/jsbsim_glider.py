@@ -1,0 +1,287 @@
+"""The JSBSim albatross glider as a ``Plant``: real 6-DOF flight dynamics in the paper's wind shear.
+
+One ``FGFDMExec`` loaded from this repository's ``jsbsim_models`` folder. Every physics
+step the wind is set from the aircraft's current height with the ``sitl.wind`` profile
+(``atmosphere/wind-north-fps = -W(z)``), so the shear acts through JSBSim's own
+air-relative aerodynamics; the vehicle's inner loops (``sitl.autopilot``) then fly the
+surfaces towards the bank command while holding CL. Reaching the sea (z <= 0) ends the
+run: the plant freezes at its last state above the sea and never reports NaN.
+"""
+
+from __future__ import annotations
+
+import math
+
+from jsbsim_models.root import ALBATROSS, ROOT, aircraft_file
+from sitl.autopilot import AirframeMeasurements, InnerLoopConfig, InnerLoops
+from sitl.plants.base import InitialState, VehicleState
+from sitl.plants.point_mass import GliderParams
+from sitl.wind import WindProfile
+
+FT = 0.3048  # m per ft
+PSF = 47.880258889  # Pa per lbf/ft^2
+SLUG = 14.593902937  # kg per slug
+G_PAPER = GliderParams.g  # the paper's g, for the load factor as the point mass reports it
+
+# WGS84, for turning JSBSim's geodetic latitude/longitude into metres East/North.
+_WGS84_A = 6378137.0
+_WGS84_E2 = 6.69437999014e-3
+
+
+def _scalar_math_wind(wind: WindProfile):
+    """W(z) as a float function (the profiles take an array namespace; math is fastest)."""
+    import types
+
+    ops = types.SimpleNamespace(exp=math.exp, log=math.log, fabs=math.fabs, fmax=max)
+    return lambda z: float(wind.speed(z, xp=ops))
+
+
+class JSBSimGlider:
+    """The albatross in JSBSim, with its own bank and CL loops, stepped at ``dt``.
+
+    ``loop_options`` are flat keyword overrides of ``sitl.autopilot.InnerLoopConfig`` and
+    its gain classes (e.g. ``bank_to_rate=6.0``). ``latitude_deg``/``longitude_deg`` place
+    the origin of the paper's x/y on the globe (only the MAVLink position uses it).
+    """
+
+    def __init__(self, wind: WindProfile, initial: InitialState, dt: float = 1 / 120,
+                 CL_target: float = 1.5, *, latitude_deg: float = 0.0, longitude_deg: float = 0.0,
+                 aircraft: str = ALBATROSS, **loop_options: object) -> None:
+        import jsbsim  # heavy: imported only when a JSBSim plant is built
+
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        if not initial.V > 0:
+            raise ValueError(f"initial airspeed V must be > 0, got {initial.V}")
+        if not initial.z > 0:
+            raise ValueError(f"initial height z must be above the sea (> 0), got {initial.z}")
+        self.wind = wind
+        self.dt = dt
+        self.initial = initial
+        self.loops = InnerLoops(InnerLoopConfig.from_options(CL_target, **loop_options), dt)
+        self._W = _scalar_math_wind(wind)
+        self.ditch_reason: str | None = None
+        self._ditch_time: float | None = None
+
+        aircraft_file(aircraft)  # clear error before JSBSim's own
+        jsbsim.FGJSBBase().debug_lvl = 0
+        fdm = jsbsim.FGFDMExec(str(ROOT))
+        fdm.set_debug_level(0)
+        fdm.set_aircraft_path("aircraft")
+        fdm.set_engine_path("engine")
+        fdm.set_systems_path("systems")
+        if not fdm.load_model(aircraft):
+            raise RuntimeError(f"JSBSim could not load aircraft {aircraft!r} from {ROOT}")
+        fdm.set_dt(dt)
+        self.fdm = fdm
+        self._lat0 = math.radians(latitude_deg)
+        self._lon0 = math.radians(longitude_deg)
+        self._set_initial_condition(initial)
+        if not fdm.run_ic():
+            raise RuntimeError("JSBSim run_ic failed for the albatross initial condition")
+        self._set_wind(initial.z)
+        # JSBSim's alpha-dot is right at t = 0 (the IC holds the wind); air-relative after.
+        self._alphadot_jsbsim0 = fdm["aero/alphadot-rad_sec"]
+        self._bind_nodes()
+        mass_kg = fdm["inertia/mass-slugs"] * SLUG
+        self._lift_per_pascal = fdm["metrics/Sw-sqft"] * FT * FT / (mass_kg * G_PAPER)
+        self._steps = 0  # the clock is steps * dt: no drift from summing dt
+        self._t = 0.0
+        self._sample()
+        self._previous_alpha = None
+        self._state = self._make_state()
+
+    # ---- setup -------------------------------------------------------------------------
+    def _set_initial_condition(self, s: InitialState) -> None:
+        """Attitude and ground velocity such that the AIR-relative state is the paper's x0:
+        wings level, no sideslip, alpha from the lift curve at CL_target."""
+        fdm = self.fdm
+        alpha = self.loops.cl_hold.alpha_from_lift_curve(self.loops.config.CL_target)
+        W = self._W(s.z)
+        air_north = s.V * math.cos(s.gamma) * math.sin(s.psi)
+        air_east = s.V * math.cos(s.gamma) * math.cos(s.psi)
+        air_down = -s.V * math.sin(s.gamma)
+        # Initial pitch rate = the point-mass gamma-dot at this state, so both plants
+        # start on the same path curvature.
+        p = GliderParams()
+        lift_accel = 0.5 * p.rho * s.V ** 2 * p.wing_area * self.loops.config.CL_target / p.mass
+        gamma_dot = (lift_accel - p.g * math.cos(s.gamma)) / s.V
+        values = {
+            "ic/lat-geod-rad": self._lat0,
+            "ic/long-gc-rad": self._lon0,
+            "ic/terrain-elevation-ft": 0.0,
+            "ic/h-sl-ft": s.z / FT,
+            "ic/phi-rad": 0.0,
+            "ic/theta-rad": s.gamma + alpha,
+            "ic/psi-true-rad": (math.pi / 2 - s.psi) % (2 * math.pi),
+            # ground velocity = air velocity + wind (wind_north = -W)
+            "ic/vn-fps": (air_north - W) / FT,
+            "ic/ve-fps": air_east / FT,
+            "ic/vd-fps": air_down / FT,
+            "ic/p-rad_sec": 0.0,
+            "ic/q-rad_sec": gamma_dot,
+            "ic/r-rad_sec": 0.0,
+        }
+        for name, value in values.items():
+            fdm[name] = value
+        # The IC's own wind (run_ic hands it to the atmosphere): magnitude first, then the
+        # direction, which JSBSim's IC takes as where the wind blows TO (180 = South).
+        # Ground velocity is kept, so the air-relative state stays the paper's x0.
+        fdm["ic/vw-mag-fps"] = abs(W) / FT
+        fdm["ic/vw-dir-deg"] = 180.0 if W >= 0 else 0.0
+        if abs(fdm["ic/vw-north-fps"] * FT + W) > 1e-6 or abs(fdm["ic/vn-fps"] * FT - (air_north - W)) > 1e-6:
+            raise RuntimeError("JSBSim initial condition: wind or ground velocity not as set")
+
+    def _set_wind(self, z: float) -> None:
+        self.fdm["atmosphere/wind-north-fps"] = -self._W(z) / FT
+        self.fdm["atmosphere/wind-east-fps"] = 0.0
+        self.fdm["atmosphere/wind-down-fps"] = 0.0
+
+    def _bind_nodes(self) -> None:
+        pm = self.fdm.get_property_manager()
+        names = {
+            "time": "simulation/sim-time-sec",
+            "h": "position/h-sl-ft",
+            "lat": "position/lat-geod-rad",
+            "lon": "position/long-gc-rad",
+            "phi": "attitude/phi-rad", "theta": "attitude/theta-rad", "psi": "attitude/psi-rad",
+            "p": "velocities/p-rad_sec", "q": "velocities/q-rad_sec", "r": "velocities/r-rad_sec",
+            "vn": "velocities/v-north-fps", "ve": "velocities/v-east-fps", "vd": "velocities/v-down-fps",
+            "CL": "aero/function/CL",
+            "qbar": "aero/qbar-psf",
+            "wind_n": "atmosphere/wind-north-fps",
+            "wind_e": "atmosphere/wind-east-fps",
+            "wind_d": "atmosphere/wind-down-fps",
+            "aileron": "fcs/aileron-cmd-rad", "elevator": "fcs/elevator-cmd-rad",
+            "rudder": "fcs/rudder-cmd-rad",
+            "alphadot": "aero/alphadot-air-rad_sec",
+        }
+        self._n = {}
+        for key, name in names.items():
+            node = pm.get_node(name)
+            if node is None:
+                raise RuntimeError(f"JSBSim property {name!r} missing from the albatross model")
+            self._n[key] = node
+        self._getters = [self._n[k].get_double_value for k in (
+            "time", "h", "lat", "lon", "phi", "theta", "psi", "p", "q", "r", "vn", "ve", "vd", "CL", "qbar")]
+
+    # ---- the Plant protocol ------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        return self._t
+
+    @property
+    def ditched(self) -> bool:
+        return self._ditch_time is not None
+
+    @property
+    def ditch_time(self) -> float | None:
+        return self._ditch_time
+
+    @property
+    def sideslip(self) -> float:
+        """Air-relative sideslip angle beta (rad, > 0 with the relative wind from the right)."""
+        return self._beta
+
+    def step(self, bank_command: float) -> None:
+        """Set the wind at the current height, run the inner loops, advance JSBSim one dt."""
+        if self._ditch_time is not None:
+            return
+        if self.fdm is None:
+            raise RuntimeError("JSBSimGlider.step() after close()")
+        n = self._n
+        n["wind_n"].set_double_value(-self._W(self._z) / FT)
+        if self._previous_alpha is None:
+            n["alphadot"].set_double_value(self._alphadot_jsbsim0)
+        else:
+            n["alphadot"].set_double_value((self._alpha - self._previous_alpha) / self.dt)
+        self._previous_alpha = self._alpha
+        surfaces = self.loops.step(bank_command, self._measurements())
+        n["aileron"].set_double_value(surfaces.aileron)
+        n["elevator"].set_double_value(surfaces.elevator)
+        n["rudder"].set_double_value(surfaces.rudder)
+        previous = self._raw
+        self.fdm.run()
+        raw = [get() for get in self._getters]
+        self._steps += 1
+        t = self._steps * self.dt
+        if not math.isfinite(sum(raw)):  # any NaN or inf poisons the sum
+            self._end(t, "non-finite JSBSim state", previous)
+        elif raw[1] <= 0.0:
+            self._end(t, "touched the sea (z <= 0)", previous)
+        else:
+            self._raw = raw
+            self._unpack(raw)
+            self._t = t
+            self._state = None  # built lazily by state()
+
+    def state(self) -> VehicleState:
+        if self._state is None:
+            self._state = self._make_state()
+        return self._state
+
+    def close(self) -> None:
+        self.fdm = None
+        self._n = {}
+
+    # ---- internals ---------------------------------------------------------------------
+    def _end(self, t: float, reason: str, previous: list[float]) -> None:
+        """Ditch: freeze at the last state above the sea (never a NaN or negative z)."""
+        self._ditch_time = t
+        self.ditch_reason = reason
+        self._raw = previous
+        self._unpack(previous)
+        self._state = self._make_state()  # at the last time above the sea
+        self._t = t  # the clock stops at the ditch
+
+    def _sample(self) -> None:
+        self._raw = [get() for get in self._getters]
+        self._unpack(self._raw)
+
+    def _unpack(self, raw: list[float]) -> None:
+        (_, h_ft, self._lat, self._lon, self._phi, self._theta, self._psi, self._p, self._q,
+         self._r, vn, ve, vd, self._CL, qbar_psf) = raw
+        # L / (m g) from JSBSim's own lift coefficient and dynamic pressure (the paper's g)
+        self._nz = self._CL * qbar_psf * PSF * self._lift_per_pascal
+        self._z = h_ft * FT
+        self._vn, self._ve, self._vd = vn * FT, ve * FT, vd * FT
+        self._wind_north = -self._W(self._z) if self._z > 0 else -self._W(0.0)
+        # air-relative velocity, NED, then in body axes for alpha/beta
+        an, ae, ad = self._vn - self._wind_north, self._ve, self._vd
+        self._V = math.sqrt(an * an + ae * ae + ad * ad)
+        self._air_ned = (an, ae, ad)
+        sph, cph = math.sin(self._phi), math.cos(self._phi)
+        sth, cth = math.sin(self._theta), math.cos(self._theta)
+        sps, cps = math.sin(self._psi), math.cos(self._psi)
+        u = cth * cps * an + cth * sps * ae - sth * ad
+        v = (sph * sth * cps - cph * sps) * an + (sph * sth * sps + cph * cps) * ae + sph * cth * ad
+        w = (cph * sth * cps + sph * sps) * an + (cph * sth * sps - sph * cps) * ae + cph * cth * ad
+        self._alpha = math.atan2(w, u)
+        self._beta = math.asin(max(-1.0, min(1.0, v / self._V))) if self._V > 0 else 0.0
+
+    def _measurements(self) -> AirframeMeasurements:
+        return AirframeMeasurements(roll=self._phi, pitch=self._theta, p=self._p, q=self._q, r=self._r,
+                                    alpha=self._alpha, beta=self._beta, airspeed=self._V, CL=self._CL,
+                                    load_factor=self._nz)
+
+    def _position_xy(self) -> tuple[float, float]:
+        s = math.sin(self._lat0)
+        w = math.sqrt(1 - _WGS84_E2 * s * s)
+        north_radius = _WGS84_A * (1 - _WGS84_E2) / w ** 3 + self._z
+        east_radius = (_WGS84_A / w + self._z) * math.cos(self._lat0)
+        return (self.initial.x + (self._lon - self._lon0) * east_radius,
+                self.initial.y + (self._lat - self._lat0) * north_radius)
+
+    def _make_state(self) -> VehicleState:
+        an, ae, ad = self._air_ned
+        x, y = self._position_xy()
+        V = self._V
+        return VehicleState(
+            t=self._t, x=x, y=y, z=self._z, V=V,
+            gamma=math.atan2(-ad, math.hypot(an, ae)), psi=math.atan2(an, ae),
+            roll=self._phi, pitch=self._theta, yaw=self._psi % (2 * math.pi),
+            p=self._p, q=self._q, r=self._r,
+            v_north=self._vn, v_east=self._ve, v_down=self._vd,
+            wind_north=self._wind_north, wind_east=0.0,
+            alpha=self._alpha, CL=self._CL, load_factor=self._nz,
+        )
