@@ -14,11 +14,10 @@ from typing import Any
 
 from companion.controllers import load_preset, validate_controller
 from companion.schema import ConfigError, Field, load_yaml, validate
+from sitl.paper import CASE_NUMBERS, CONTROLLERS
 from sitl.plants.base import InitialState
 from sitl.wind import PROFILES, WindProfile, make_wind
 
-CASE_NUMBERS = (1, 2, 3, 4, 5)
-CONTROLLERS = ("esc1", "esc2")
 
 INITIAL_SCHEMA = {
     "x": Field(float, doc="m, East"),

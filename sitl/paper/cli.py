@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from sitl.paper.cases import CASE_NUMBERS, CONTROLLERS
+from sitl.paper import CASE_NUMBERS, CONTROLLERS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -1,0 +1,123 @@
+"""``python -m sitl bridge``: fly the point-mass or JSBSim glider as an ArduPlane-like MAVLink vehicle.
+
+Thin shell: parse options, load the config, build plant, vehicle and link, run the loop,
+print the ``bridge summary:`` line. Heavy imports happen inside ``run``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import socket
+import sys
+import threading
+from pathlib import Path
+
+from companion.schema import ConfigError
+
+PLANTS = ("point-mass", "jsbsim")
+WINDS = ("logistic", "log")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.formatter_class = argparse.ArgumentDefaultsHelpFormatter
+    parser.add_argument("--plant", choices=PLANTS, default="point-mass",
+                        help="the simulated glider: the paper's point mass or the JSBSim albatross")
+    parser.add_argument("--wind", choices=WINDS, default="logistic",
+                        help="wind shear profile (parameters in the config's wind section)")
+    parser.add_argument("--connect", default="udpout:127.0.0.1:14550",
+                        help="pymavlink connection string: udpout:HOST:PORT (send to a listening client), "
+                             "udpin:HOST:PORT (listen), tcp:HOST:PORT (connect), tcpin:HOST:PORT (listen)")
+    parser.add_argument("--lockstep", action="store_true",
+                        help="advance past each telemetry frame only once a SET_ATTITUDE_TARGET stamped "
+                             "with its time_boot_ms arrives (or lockstep.timeout_s passes: a missed frame); "
+                             "without it the bridge runs in real time and never waits for setpoints")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="end after S seconds of simulated time (none: run until ditched or stopped)")
+    parser.add_argument("--config", default=None, metavar="FILE",
+                        help="YAML file merged over sitl/bridge/default.yaml (initial state, wind, rates, "
+                             "timeouts, parameters)")
+    parser.add_argument("--signing-key", default=None, metavar="FILE",
+                        help="MAVLink 2 signing key file: 64 hex characters (the 32-byte key) or a passphrase "
+                             "whose SHA-256 is the key; with it, unsigned input is ignored and counted")
+    parser.add_argument("--log-level", default="INFO", choices=("DEBUG", "INFO", "WARNING", "ERROR"),
+                        help="log verbosity on stderr")
+
+
+def read_signing_key(path: str | Path) -> bytes:
+    """The 32-byte key from a key file in the agreed format (``companion.signing``)."""
+    from companion.signing import SigningError, load_signing_key
+
+    try:
+        return load_signing_key(path)
+    except SigningError as err:
+        raise ConfigError("--signing-key", str(err)) from None
+
+
+def _install_signal_handlers(bridge) -> list:
+    """SIGINT/SIGTERM end the flight cleanly; a wake-up socket interrupts any wait at once."""
+    if threading.current_thread() is not threading.main_thread():
+        return []
+    reader, writer = socket.socketpair()
+    reader.setblocking(False)
+    writer.setblocking(False)
+    signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
+    bridge.link.add_wakeup(reader)
+
+    def handler(signum, frame):
+        bridge.request_stop(signal.Signals(signum).name)
+
+    previous = [(sig, signal.signal(sig, handler)) for sig in (signal.SIGINT, signal.SIGTERM)]
+    return [reader, writer, previous]
+
+
+def build(plant_name: str, wind_name: str, connect: str, lockstep: bool, duration_s: float | None = None,
+          config_path: str | Path | None = None, signing_key_path: str | Path | None = None):
+    """Plant, vehicle, link and loop for one flight (what ``run`` flies; tests use it in-process)."""
+    from sitl.bridge.config import load_config, steps_per_tick
+    from sitl.bridge.link import Link
+    from sitl.bridge.loop import Bridge, Pacing
+    from sitl.bridge.plants import make_plant, make_wind_from_config
+    from sitl.bridge.vehicle import Vehicle
+
+    if duration_s is not None and not duration_s > 0:
+        raise ConfigError("--duration", f"must be > 0 seconds, got {duration_s}")
+    config = load_config(config_path, plant_name)
+    key = read_signing_key(signing_key_path) if signing_key_path else None
+    plant = make_plant(plant_name, make_wind_from_config(wind_name, config), config)
+    vehicle = Vehicle(config)
+    try:
+        link = Link(connect, vehicle.sysid, vehicle.compid, key)
+    except Exception as err:
+        plant.close()
+        raise ConfigError("--connect", f"cannot open {connect!r}: {err}") from None
+    pacing = Pacing(steps_per_tick=steps_per_tick(config, plant_name), lockstep=lockstep,
+                    timeout_s=config["lockstep"]["timeout_s"], duration_s=duration_s,
+                    wait_for_heartbeat=config["realtime"]["wait_for_heartbeat"],
+                    report_interval_s=config["report_interval_s"])
+    logging.getLogger("sitl.bridge").info(
+        "%s plant, %s wind, %s, %s%s, tick %g Hz x %d physics steps", plant_name, wind_name, connect,
+        "lockstep" if lockstep else "real time", ", signed" if key else "",
+        config["telemetry"]["tick_rate_hz"], pacing.steps_per_tick)
+    return Bridge(plant, vehicle, link, pacing)
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.basicConfig(level=getattr(logging, args.log_level), stream=sys.stderr,
+                        format="%(asctime)s bridge %(levelname)s %(message)s")
+    bridge = build(args.plant, args.wind, args.connect, args.lockstep, args.duration, args.config, args.signing_key)
+    handlers = _install_signal_handlers(bridge)
+    try:
+        summary = bridge.run()
+    finally:
+        bridge.close()
+        if handlers:
+            reader, writer, previous = handlers
+            signal.set_wakeup_fd(-1)
+            for sig, old in previous:
+                signal.signal(sig, old)
+            reader.close()
+            writer.close()
+    print(summary.line(), flush=True)
+    return 0

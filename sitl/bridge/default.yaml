@@ -1,0 +1,70 @@
+# Defaults of `python -m sitl bridge`. A file given with --config is merged over this one
+# (only the keys it names change); every key is validated (companion.schema), a wrong one
+# ends the bridge with exit code 2 naming it.
+
+vehicle:
+  sysid: 1              # MAVLink system id (SYSID_THISMAV), DESIGN.md: 1
+  compid: 1             # MAVLink component id (MAV_COMP_ID_AUTOPILOT1)
+  initial_mode: FBWA    # MANUAL, STABILIZE, FBWA or GUIDED (ArduPlane custom modes)
+
+# Home: at sea level (z = 0 is the sea surface), at the paper frame's origin (x = y = 0).
+# Bird Island, South Georgia: a wandering-albatross colony in the Southern Ocean.
+home:
+  lat_deg: -54.0
+  lon_deg: -38.05
+
+# The paper's x0 = [x, y, z, V, gamma, psi]; default: case 1 of the paper.
+initial:
+  x: -16.0      # m, East
+  y: 15.0       # m, North
+  z: 10.0       # m, height above the sea
+  V: 14.0       # m/s, airspeed
+  gamma: -0.7   # rad, air-relative flight path angle
+  psi: -0.1     # rad, air-relative heading from East, counter-clockwise
+
+# Wind from North to South (wind_north = -W(z)); the paper's table "Wind model parameters".
+wind:
+  logistic:
+    W0: 7.8            # m/s
+    delta: 0.6666667   # m, shear layer thickness
+    zm: 5.0            # m, shear layer height
+  log:
+    V_ref: 15.0        # m/s at z_ref
+    z_ref: 10.0        # m
+    z0: 0.03           # m, roughness length
+    z_floor: 0.1       # m, the profile is held constant below this height
+
+plant:
+  CL: 1.5                      # lift coefficient the vehicle's pitch loop holds
+  point_mass:
+    physics_rate_hz: 200       # RK4 steps per second (an integer multiple of telemetry.tick_rate_hz)
+    bank_time_constant_s: 0.1  # first-order lag of the roll loop
+  jsbsim:
+    physics_rate_hz: 150       # JSBSim steps per second (an integer multiple of telemetry.tick_rate_hz)
+
+telemetry:
+  tick_rate_hz: 50       # the telemetry clock: one frame per tick, the highest stream rate
+  heartbeat_rate_hz: 1.0
+  # ArduPilot stream groups, Hz (the SR0_* parameters; REQUEST_DATA_STREAM changes them):
+  stream_rates_hz:
+    EXT_STAT: 2          # SYS_STATUS, NAV_CONTROLLER_OUTPUT
+    POSITION: 10         # GLOBAL_POSITION_INT, LOCAL_POSITION_NED
+    EXTRA1: 10           # ATTITUDE
+    EXTRA2: 10           # VFR_HUD
+    EXTRA3: 2            # WIND, SYSTEM_TIME
+
+lockstep:
+  timeout_s: 1.0         # wall-clock wait for a setpoint before the frame counts as missed
+
+realtime:
+  wait_for_heartbeat: true   # hold t = 0 until a client's HEARTBEAT arrives (lockstep always does)
+
+report_interval_s: 10.0  # wall-clock period of the progress/counter log line
+
+# ArduPlane parameters served over PARAM_* (values at start; PARAM_SET changes them).
+params:
+  ROLL_LIMIT_DEG: 80.0   # deg; ArduPlane's default is 45, dynamic soaring banks harder
+  GUIDED_TIMEOUT: 3.0    # s without SET_ATTITUDE_TARGET before GUIDED flies wings level
+
+setpoint:
+  quaternion_norm_tolerance: 0.01   # | |q| - 1 | above this: the setpoint is dropped

@@ -1,0 +1,220 @@
+"""The bridge's main loop: telemetry ticks, physics steps, and lockstep or real-time pacing.
+
+Each tick k at plant time t_k: read input, send the due telemetry (ATTITUDE last, all
+stamped time_boot_ms = round(t_k * 1000)), then in lockstep wait for a setpoint stamped
+>= t_k (or count a missed frame after the timeout), then advance the plant by a whole
+number of physics steps to t_{k+1}. Real time paces ticks to the wall clock and never
+waits for setpoints. Before a client's first HEARTBEAT the sim does not advance.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from sitl.bridge.link import Link
+from sitl.bridge.telemetry_out import Frame, encode
+from sitl.bridge.vehicle import DROP_REASONS, Vehicle
+from sitl.plants.base import Plant
+
+log = logging.getLogger("sitl.bridge")
+
+
+@dataclass
+class Pacing:
+    steps_per_tick: int
+    lockstep: bool
+    timeout_s: float = 1.0
+    duration_s: float | None = None
+    wait_for_heartbeat: bool = True
+    report_interval_s: float = 10.0
+
+
+@dataclass
+class Summary:
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+    cpu_time_s: float = 0.0  # the bridge process's CPU time over the same span
+    ditch_time_s: float | None = None
+    frames_sent: int = 0
+    messages_sent: int = 0
+    missed_frames: int = 0
+    setpoints_accepted: int = 0
+    setpoints_outside_guided: int = 0
+    dropped: dict[str, int] = field(default_factory=dict)
+    lockstep: bool = False
+    stopped_by: str = "end"
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else 0.0
+
+    def line(self) -> str:
+        ditched = "no" if self.ditch_time_s is None else f"yes@{self.ditch_time_s:.3f}s"
+        dropped = " ".join(f"{k}={v}" for k, v in self.dropped.items())
+        return (f"bridge summary: mode={'lockstep' if self.lockstep else 'realtime'} "
+                f"sim_time={self.sim_time_s:.3f}s wall={self.wall_time_s:.2f}s cpu={self.cpu_time_s:.2f}s "
+                f"rate={self.realtime_factor:.1f}x_realtime ditched={ditched} frames={self.frames_sent} "
+                f"messages={self.messages_sent} missed_lockstep_frames={self.missed_frames} "
+                f"setpoints={self.setpoints_accepted} setpoints_outside_guided={self.setpoints_outside_guided} "
+                f"dropped={sum(self.dropped.values())} ({dropped}) end={self.stopped_by}")
+
+
+class Bridge:
+    """Owns the plant, the vehicle and the link for one flight."""
+
+    def __init__(self, plant: Plant, vehicle: Vehicle, link: Link, pacing: Pacing) -> None:
+        self.plant = plant
+        self.vehicle = vehicle
+        self.link = link
+        self.pacing = pacing
+        self.tick_s = 1.0 / (1e6 / vehicle.streams.tick_us)
+        self.stop_reason: str | None = None
+        self.frames_sent = 0
+        self.missed_frames = 0
+        self._boot_unix_us = int(time.time() * 1e6)
+        self._wall_start: float | None = None
+        self._frame_had_peer = False
+        self._cpu_start = 0.0
+        self._last_report = time.perf_counter()
+
+    def close(self) -> None:
+        self.link.close()
+        self.plant.close()
+
+    def request_stop(self, reason: str) -> None:
+        self.stop_reason = reason
+
+    # --- pieces of a tick -----------------------------------------------------------------------
+    def now_ms(self) -> int:
+        return int(round(self.plant.t * 1000.0))
+
+    def poll(self) -> None:
+        """Handle everything that arrived; replies go out at once."""
+        msgs = self.link.read()
+        if not msgs:
+            return
+        now = self.now_ms()
+        replies: list[Any] = []
+        for msg in msgs:
+            replies.extend(self.vehicle.handle(msg, now))
+        if replies:
+            self.link.send_now(replies)
+
+    def send_frame(self, names: list[str]) -> bool:
+        """Send these messages of the current frame; True if ATTITUDE was among them."""
+        state = self.plant.state()
+        self.vehicle.ditched = self.plant.ditched
+        frame = Frame(self.now_ms(), state, self.vehicle, self._boot_unix_us)
+        self.vehicle.last_frame = frame
+        for name in names:
+            self.link.queue(encode(name, frame))
+        self._frame_had_peer = self.link.has_peer()
+        self.link.flush()
+        self.frames_sent += 1
+        return "ATTITUDE" in names
+
+    def _wait_for_client(self) -> None:
+        """No advance before a client's HEARTBEAT; the frame is re-sent every timeout."""
+        timeout = self.pacing.timeout_s
+        deadline = time.perf_counter() + timeout
+        while self.vehicle.client_heartbeats == 0 and self.stop_reason is None:
+            now = time.perf_counter()
+            if now >= deadline:
+                self.send_frame(self.vehicle.streams.all_enabled())
+                deadline = now + timeout
+                log.info("waiting for a client HEARTBEAT")
+            self.link.wait(deadline - now)
+            self.poll()
+        if self.vehicle.client_heartbeats and self.pacing.lockstep and not self._frame_had_peer:
+            # listening (udpin): the frame went out before anyone was there; send it to the newcomer now
+            self.send_frame(self.vehicle.streams.all_enabled())
+
+    def _wait_for_setpoint(self, t_ms: int) -> None:
+        deadline = time.perf_counter() + self.pacing.timeout_s
+        while self.vehicle.latest_setpoint_stamp_ms < t_ms and self.stop_reason is None:
+            self.poll()
+            if self.vehicle.latest_setpoint_stamp_ms >= t_ms:
+                return
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                self.missed_frames += 1
+                log.log(logging.WARNING if self.missed_frames == 1 else logging.DEBUG,
+                        "missed lockstep frame at t=%d ms (no setpoint within %.3g s)", t_ms, self.pacing.timeout_s)
+                return
+            self.link.wait(remaining)
+
+    def _pace_realtime(self, tick: int) -> None:
+        target = self._wall_start + tick * self.tick_s
+        while self.stop_reason is None:
+            remaining = target - time.perf_counter()
+            if remaining <= 0:
+                return
+            self.link.wait(remaining)
+            self.poll()
+
+    def _finished(self) -> bool:
+        if self.plant.ditched:
+            self.stop_reason = self.stop_reason or "ditched"
+        duration = self.pacing.duration_s
+        if duration is not None and self.plant.t >= duration - 1e-9:
+            self.stop_reason = self.stop_reason or "duration"
+        return self.stop_reason is not None
+
+    def _report(self) -> None:
+        now = time.perf_counter()
+        if now - self._last_report < self.pacing.report_interval_s:
+            return
+        self._last_report = now
+        wall = now - (self._wall_start or now)
+        rate = self.plant.t / wall if wall > 0 else 0.0
+        dropped = {k: v for k, v in self.vehicle.dropped.items() if v}
+        log.info("t=%.1f s, %.1fx real time, mode %s, missed frames %d, dropped %s",
+                 self.plant.t, rate, self.vehicle.mode_name, self.missed_frames, dropped or "none")
+
+    # --- the flight ----------------------------------------------------------------------------------
+    def run(self) -> Summary:
+        pacing = self.pacing
+        streams = self.vehicle.streams
+        tick = 0
+        try:
+            while True:
+                self.poll()
+                t_ms = self.now_ms()
+                self.vehicle.bank_command(t_ms)
+                sent_attitude = self.send_frame(streams.due(tick))
+                if self._finished():
+                    break
+                if tick == 0 and (pacing.lockstep or pacing.wait_for_heartbeat):
+                    self._wait_for_client()
+                    if self.stop_reason is not None:
+                        break
+                if self._wall_start is None:
+                    self._wall_start = time.perf_counter()
+                    self._cpu_start = time.process_time()
+                if pacing.lockstep and sent_attitude:
+                    self._wait_for_setpoint(t_ms)
+                    if self.stop_reason is not None:
+                        break
+                bank = self.vehicle.bank_command(t_ms)
+                step = self.plant.step
+                for _ in range(pacing.steps_per_tick):
+                    step(bank)
+                tick += 1
+                if not pacing.lockstep:
+                    self._pace_realtime(tick)
+                if tick % 64 == 0:
+                    self._report()
+        finally:
+            started = self._wall_start is not None
+            wall = time.perf_counter() - self._wall_start if started else 0.0
+            cpu = time.process_time() - self._cpu_start if started else 0.0
+        return Summary(
+            sim_time_s=self.plant.t, wall_time_s=wall, cpu_time_s=cpu, ditch_time_s=self.plant.ditch_time,
+            frames_sent=self.frames_sent, messages_sent=self.link.messages_sent, missed_frames=self.missed_frames,
+            setpoints_accepted=self.vehicle.setpoints_accepted,
+            setpoints_outside_guided=self.vehicle.setpoints_outside_guided,
+            dropped={k: self.vehicle.dropped[k] for k in DROP_REASONS}, lockstep=pacing.lockstep,
+            stopped_by=self.stop_reason or "end")
