@@ -16,8 +16,10 @@ class Telemetry:
 
     ``V`` airspeed (m/s), ``z`` height above the sea (m), ``gamma`` air-relative flight
     path angle (rad, nose up positive), ``psi`` heading from East, counter-clockwise
-    (rad), ``phi`` bank (rad, right wing down positive), ``wind_rate`` the rate of change
-    of the wind speed felt along the flight, Wdot (m/s^2), when it is known.
+    (rad), ``phi`` bank in the paper's sense (rad, positive turns towards increasing psi,
+    i.e. left wing down: phi = -roll of MAVLink's NED attitude), ``wind_rate`` the rate of change
+    of the wind speed felt along the flight, Wdot (m/s^2), when it is known; ``wind``
+    the measured wind speed W blowing from North (m/s), when measured.
     """
 
     t: float
@@ -27,6 +29,7 @@ class Telemetry:
     psi: float
     phi: float = 0.0
     wind_rate: float = math.nan
+    wind: float = math.nan
 
     def is_finite(self) -> bool:
         return all(math.isfinite(v) for v in (self.t, self.V, self.z, self.gamma, self.psi, self.phi))
@@ -37,8 +40,23 @@ def heading_from_yaw(yaw_rad: float) -> float:
     return math.pi / 2.0 - yaw_rad
 
 
+def bank_from_roll(roll_ned_rad: float) -> float:
+    """The paper's bank phi from a NED roll (right wing down positive): phi = -roll."""
+    return -roll_ned_rad
+
+
+def roll_from_bank(bank_rad: float) -> float:
+    """The NED roll (right wing down positive) that flies the paper's bank phi."""
+    return -bank_rad
+
+
 def flight_path_angle(climb_rate: float, airspeed: float) -> float:
     """Air-relative gamma from the climb rate (m/s, up positive) and airspeed (m/s)."""
     if not airspeed > 0:
         return math.nan
     return math.asin(max(-1.0, min(1.0, climb_rate / airspeed)))
+
+
+def wrap_angle(angle_rad: float) -> float:
+    """The same angle in [-pi, pi)."""
+    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi

@@ -1,0 +1,113 @@
+"""``python -m companion`` (soar-companion): fly ESC on bank angle next to an autopilot.
+
+Parses the command line, builds the config (preset, file, flags), opens the link and
+hands over to ``companion.app.Companion``. Exit codes: 0 normal end, 1 no vehicle or
+link failure, 2 bad configuration.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from companion.schema import ConfigError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="soar-companion",
+                                description="Fly extremum seeking on bank angle next to an autopilot, over MAVLink.")
+    p.add_argument("--connect", help="pymavlink connection string (udpin:0.0.0.0:14550, udpout:HOST:PORT, "
+                                     "tcp:HOST:PORT, /dev/ttyACM0); default from the config")
+    p.add_argument("--baud", type=int, help="serial baud rate")
+    p.add_argument("--preset", help="a shipped controller set-up, e.g. case1-esc2 (--list-presets)")
+    p.add_argument("--config", help="YAML config file (may say `preset: NAME` and override keys)")
+    p.add_argument("--tlog", help="write both directions to this tlog file")
+    p.add_argument("--duration", type=float, help="stop after this many seconds of vehicle time")
+    p.add_argument("--heartbeat-timeout", type=float, help="seconds to wait for the vehicle's HEARTBEAT")
+    p.add_argument("--signing-key", help="MAVLink 2 signing key file (64 hex chars or a passphrase)")
+    p.add_argument("--wide-envelope", action="store_true",
+                   help="open the envelope as the paper flies (bank limit 180 deg, no floor, no airspeed guard)")
+    p.add_argument("--list-presets", action="store_true", help="print the shipped presets and exit")
+    return p
+
+
+def overrides_from(args: argparse.Namespace) -> dict[str, Any]:
+    from companion.config import WIDE_ENVELOPE
+
+    out: dict[str, Any] = {}
+    link = {k: v for k, v in (("connect", args.connect), ("baud", args.baud),
+                              ("heartbeat_timeout_s", args.heartbeat_timeout),
+                              ("signing_key_file", args.signing_key)) if v is not None}
+    if link:
+        out["link"] = link
+    if args.tlog:
+        out["log"] = {"tlog": args.tlog}
+    if args.duration is not None:
+        out["duration_s"] = args.duration
+    if args.wide_envelope:
+        out["envelope"] = WIDE_ENVELOPE
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    from companion.config import load_config
+    from companion.controllers import preset_names
+
+    if args.list_presets:
+        print("\n".join(preset_names()))
+        return 0
+    if not args.preset and not args.config:
+        print("companion: config error: give --preset NAME or --config FILE", file=sys.stderr)
+        return 2
+    try:
+        config = load_config(args.config, args.preset, overrides_from(args))
+    except ConfigError as err:
+        print(f"companion: config error: {err}", file=sys.stderr)
+        return 2
+    return run(config)
+
+
+def run(config: dict[str, Any]) -> int:
+    from companion.app import Companion
+    from companion.link import LinkError, VehicleLink
+    from companion.signing import SigningError, enable_signing, load_signing_key
+    from companion.tlog import TlogWriter
+
+    link_cfg = config["link"]
+    key = None
+    if link_cfg["signing_key_file"]:
+        try:
+            key = load_signing_key(link_cfg["signing_key_file"])
+        except SigningError as err:
+            print(f"companion: config error: link.signing_key_file: {err}", file=sys.stderr)
+            return 2
+    tlog = None
+    if config["log"]["tlog"]:
+        try:
+            tlog = TlogWriter(config["log"]["tlog"])
+        except OSError as err:
+            print(f"companion: config error: log.tlog: cannot write {config['log']['tlog']}: {err.strerror}",
+                  file=sys.stderr)
+            return 2
+    try:
+        link = VehicleLink(link_cfg["connect"], link_cfg["source_system"], link_cfg["source_component"],
+                           link_cfg["baud"], tlog, link_cfg["command_timeout_s"], link_cfg["command_attempts"])
+    except LinkError as err:
+        print(f"companion: error: {err}", file=sys.stderr)
+        return 1
+    try:
+        if key is not None:
+            enable_signing(link.conn, key)
+        companion = Companion(config, link)
+        companion.install_signal_handlers()
+        return companion.run()
+    finally:
+        link.close()
+        if tlog is not None:
+            tlog.close()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,331 @@
+"""The companion's wiring and main loop: telemetry in, ESC on vehicle time, envelope, setpoint out.
+
+``Companion`` owns one ``VehicleLink`` and the pure pieces (assembler, Wdot estimator,
+ESC, envelope). It runs on the vehicle's clock: the ESC steps on a fixed grid of the
+configured telemetry period, driven by ATTITUDE.time_boot_ms, and every setpoint
+carries the stamp of the ATTITUDE it answers. Only the heartbeat, command timeouts and
+the link-loss failsafe use the wall clock, because they are about the link itself.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import signal
+import sys
+import time
+from collections import Counter
+from typing import Any, Callable, TextIO
+
+from companion.controllers import build_disturbance, build_esc
+from companion.link import LinkError, VehicleLink, mavlink, mavutil
+from companion.objective import OBJECTIVES, total_energy
+from companion.signing import wire_protocol
+from companion.safety import Envelope, EnvelopeLimits
+from companion.telemetry import Telemetry
+from companion.telemetry_in import Frame, TelemetryAssembler
+from companion.wind_rate import WindRateEstimator
+
+
+class EscClock:
+    """The ESC's fixed-step clock, slaved to the vehicle's stamps.
+
+    Each frame advances the grid by as many steps of ``dt`` as fit up to the frame's
+    time (within half a step): a lost frame costs one extra step with the measurement
+    held, a frame that comes early costs none (the last command is repeated). A gap of
+    more than ``max_catch_up`` steps (link loss, vehicle reboot) re-synchronises the
+    grid on the frame instead of replaying the gap.
+    """
+
+    def __init__(self, dt: float, max_catch_up: int = 5) -> None:
+        self.dt = dt
+        self.max_catch_up = max_catch_up
+        self.t: float | None = None
+        self.resyncs = 0
+        self.catch_up_steps = 0
+        self.skipped_frames = 0
+
+    def resync(self) -> None:
+        self.t = None
+
+    def advance(self, t: float) -> list[float]:
+        if self.t is None:
+            self.t = t
+            return [t]
+        gap = t - self.t
+        if gap > (self.max_catch_up + 0.5) * self.dt:
+            self.resyncs += 1
+            self.t = t
+            return [t]
+        steps = []
+        while self.t + self.dt <= t + 0.5 * self.dt:
+            self.t += self.dt
+            steps.append(self.t)
+        if not steps:
+            self.skipped_frames += 1
+        self.catch_up_steps += max(0, len(steps) - 1)
+        return steps
+
+
+class RateMonitor:
+    """Frames per second of vehicle time, measured over windows of ``window_s``."""
+
+    def __init__(self, window_s: float) -> None:
+        self.window_s = window_s
+        self.start: float | None = None
+        self.count = 0
+        self.rate: float | None = None
+
+    def frame(self, t: float) -> float | None:
+        """Count a frame; returns the rate when a window closes."""
+        if self.start is None:
+            self.start = t
+            return None
+        self.count += 1
+        if t - self.start >= self.window_s:
+            self.rate = self.count / (t - self.start)
+            self.start, self.count = t, 0
+            return self.rate
+        return None
+
+
+def _deg(rad: float) -> str:
+    return f"{math.degrees(rad):+.1f}deg"
+
+
+class Companion:
+    def __init__(self, config: dict[str, Any], link: VehicleLink,
+                 out: TextIO = sys.stdout, clock: Callable[[], float] = time.monotonic) -> None:
+        self.config = config
+        self.link = link
+        self.out = out
+        self.clock = clock
+        tel = config["telemetry"]
+        self.rate_hz = tel["rate_hz"]
+        self.dt = 1.0 / self.rate_hz
+        self.objective_name = config["objective"]
+        self.objective = OBJECTIVES[self.objective_name]
+        self.need_wind = self.objective_name == "j1"
+        self.assembler = TelemetryAssembler(tel["max_age_s"], need_wind=self.need_wind)
+        self.wind_rate = WindRateEstimator(self.dt, config["wind_rate"]["tau_s"])
+        self.esc = build_esc(config, self.dt)
+        self.disturbance = build_disturbance(config)
+        self.envelope = Envelope(EnvelopeLimits.from_config(config["envelope"]))
+        self.esc_clock = EscClock(self.dt, tel["max_catch_up_steps"])
+        self.rate = RateMonitor(tel["rate_window_s"])
+        self.rate_slow = False
+        self.stop_requested = False
+        self.stop_reason = ""
+        # flight record
+        self.frames: Counter[str] = Counter()
+        self.setpoints = 0
+        self.last_setpoint = 0.0
+        self.last_esc_command = 0.0
+        self.last_dither = 0.0
+        self.last_J = math.nan
+        self.last_sample: Telemetry | None = None
+        self.t0: float | None = None
+        self.energy: list[float] = []  # e0, e_end, e_min, e_max kept as a running record
+        self.setpoint_range = [math.inf, -math.inf]
+        self.last_valid_wall: float | None = None
+        self.next_status_t: float | None = None
+        self.mode_seen: int | None = None
+        self.wall_start = clock()
+
+    # -- logging -------------------------------------------------------------------------
+    def log(self, line: str) -> None:
+        print(line, file=self.out, flush=True)
+
+    def _log_interventions(self) -> None:
+        for event in self.envelope.take_interventions():
+            verb = "engaged" if event.engaged else "released"
+            self.log(f"envelope: {event.guard} {verb} at t={event.t:.2f}s: {event.reason}")
+
+    def _mode_name(self, number: int | None) -> str:
+        if number is None:
+            return "?"
+        mapping = mavutil.mode_mapping_bynumber(self.link.vehicle_type or mavlink.MAV_TYPE_FIXED_WING) or {}
+        return mapping.get(number, str(number))
+
+    # -- telemetry -----------------------------------------------------------------------
+    def handle(self, msg: Any) -> None:
+        if msg.get_srcSystem() != self.link.target_system or msg.get_srcComponent() != self.link.target_component:
+            return
+        if msg.get_type() == "HEARTBEAT":
+            if msg.custom_mode != self.mode_seen:
+                self.log(f"vehicle mode {self._mode_name(msg.custom_mode)}")
+                self.mode_seen = msg.custom_mode
+            return
+        frame = self.assembler.on_message(msg)
+        if frame is not None:
+            self.on_frame(frame)
+
+    def on_frame(self, frame: Frame) -> None:
+        self.frames[frame.kind] += 1
+        if frame.kind == "out_of_order":
+            return
+        if frame.kind == "sample":
+            assert frame.sample is not None
+            self._fly(frame, frame.sample)
+        elif not self.envelope.link_lost:
+            self._send(frame.time_boot_ms, self.last_setpoint)  # hold: the ESC never sees it
+
+    def _send(self, time_boot_ms: int, bank_rad: float) -> None:
+        self.link.send_bank_setpoint(time_boot_ms, bank_rad)
+        self.setpoints += 1
+        self.last_setpoint = bank_rad
+        self.setpoint_range = [min(self.setpoint_range[0], bank_rad), max(self.setpoint_range[1], bank_rad)]
+
+    def _fly(self, frame: Frame, sample: Telemetry) -> None:
+        self.last_valid_wall = self.clock()
+        if self.envelope.link_lost:
+            self.envelope.link_update(0.0, sample.t, self.last_valid_wall)
+            self._restart_filters()
+        if frame.restarted:
+            self.log(f"vehicle clock jumped back to t={sample.t:.2f}s: re-synchronising")
+            self._restart_filters()
+        if self.t0 is None:
+            self.t0 = sample.t
+            self.next_status_t = sample.t
+        decision = None
+        for t_step in self.esc_clock.advance(sample.t):
+            wind_rate = self.wind_rate.step(sample.wind) if self.need_wind else math.nan
+            measured = dataclasses.replace(sample, wind_rate=wind_rate)
+            J = float(self.objective(measured))
+            self.last_J = J
+            if self.disturbance is not None:
+                J = self.disturbance(J)
+            self.last_esc_command = float(self.esc.step(t_step, J))
+            self.last_dither = float(self.esc.components["dither"][0])
+            decision = self.envelope(sample, self.last_esc_command, self.last_dither)
+            if decision.phi_hat_hold is not None:
+                self.esc.hold(decision.phi_hat_hold)
+        if decision is None:  # early frame: same command, envelope still checked
+            decision = self.envelope(sample, self.last_esc_command, self.last_dither)
+            if decision.phi_hat_hold is not None:
+                self.esc.hold(decision.phi_hat_hold)
+        self._send(frame.time_boot_ms, decision.bank_setpoint_rad)
+        self._log_interventions()
+        self._record(sample)
+
+    def _restart_filters(self) -> None:
+        self.esc_clock.resync()
+        self.wind_rate.reset()
+
+    def _record(self, sample: Telemetry) -> None:
+        self.last_sample = sample
+        e = float(total_energy(sample.V, sample.z))
+        if not self.energy:
+            self.energy = [e, e, e, e]
+        self.energy[1] = e
+        self.energy[2] = min(self.energy[2], e)
+        self.energy[3] = max(self.energy[3], e)
+        if self.link.stream_method is not None:
+            rate = self.rate.frame(sample.t)
+            if rate is not None:
+                slow = rate < self.config["telemetry"]["rate_warn_fraction"] * self.rate_hz
+                if slow and not self.rate_slow:
+                    self.log(f"warning: telemetry at {rate:.1f} Hz, asked {self.rate_hz:g} Hz")
+                elif self.rate_slow and not slow:
+                    self.log(f"telemetry rate back to {rate:.1f} Hz")
+                self.rate_slow = slow
+        assert self.next_status_t is not None and self.t0 is not None
+        if sample.t >= self.next_status_t:
+            self.next_status_t += self.config["log"]["status_period_s"]
+            self.log(self.status_line(sample))
+        duration = self.config["duration_s"]
+        if duration is not None and sample.t - self.t0 >= duration:
+            self.request_stop(f"duration {duration:g} s reached")
+
+    def status_line(self, sample: Telemetry) -> str:
+        rate = f"{self.rate.rate:.1f}Hz" if self.rate.rate is not None else "-"
+        return (f"t={sample.t:.2f}s mode={self._mode_name(self.mode_seen)} envelope={self.envelope.status} "
+                f"J={self.last_J:.4g} phi_sp={_deg(self.last_setpoint)} phi={_deg(sample.phi)} "
+                f"z={sample.z:.2f}m V={sample.V:.2f}m/s e={self.energy[1]:.2f}m rate={rate}")
+
+    # -- lifecycle ----------------------------------------------------------------------
+    def request_stop(self, reason: str) -> None:
+        if not self.stop_requested:
+            self.stop_requested = True
+            self.stop_reason = reason
+
+    def install_signal_handlers(self) -> None:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda signum, _frame: self.request_stop(signal.Signals(signum).name))
+
+    def run(self) -> int:
+        link_cfg = self.config["link"]
+        try:
+            hb, backlog = self.link.wait_vehicle(link_cfg["heartbeat_timeout_s"], lambda: self.stop_requested)
+        except LinkError as err:
+            if self.stop_requested:
+                self.log(f"companion summary: stopped ({self.stop_reason}) before a vehicle was seen")
+                return 0
+            print(f"companion: error: {err}", file=sys.stderr, flush=True)
+            return 1
+        self.mode_seen = hb.custom_mode
+        self.log(f"vehicle sysid={self.link.target_system} compid={self.link.target_component} "
+                 f"type={hb.type} mode={self._mode_name(hb.custom_mode)}; companion "
+                 f"{self.link.conn.mav.srcSystem}/{self.link.conn.mav.srcComponent}, "
+                 f"MAVLink {wire_protocol(self.link.conn)}")
+        self.link.request_streams(self.rate_hz, lambda method: self.log(
+            f"streams at {self.rate_hz:g} Hz by {method}"))
+        if link_cfg["guided_at_start"]:
+            self.link.set_mode("GUIDED", lambda result: self.log(
+                f"GUIDED requested: {'no COMMAND_ACK, sent SET_MODE' if result is None else f'ack result {result}'}"))
+        for msg in backlog:
+            self.handle(msg)
+        self._loop()
+        self._leave(link_cfg["mode_at_exit"])
+        self.log(self.summary())
+        return 0
+
+    def _loop(self) -> None:
+        next_heartbeat = self.clock()
+        while not self.stop_requested:
+            now = self.clock()
+            if now >= next_heartbeat:
+                self.link.send_heartbeat()
+                next_heartbeat = now + 1.0
+            self.link.commands.tick()
+            if self.last_valid_wall is not None and not self.envelope.link_lost:
+                t = self.last_sample.t if self.last_sample else 0.0
+                if self.envelope.link_update(now - self.last_valid_wall, t, now):
+                    self._log_interventions()
+            self.link.wait_readable(min(0.05, max(0.0, next_heartbeat - self.clock())))
+            for msg in self.link.receive():
+                self.handle(msg)
+                if self.stop_requested:
+                    break
+
+    def _leave(self, mode: str | None) -> None:
+        if not mode:
+            return
+        done: list[int | None] = []
+        self.link.set_mode(mode, done.append)
+        cfg = self.config["link"]
+        deadline = self.clock() + cfg["command_timeout_s"] * cfg["command_attempts"] + 0.2
+        while not done and self.clock() < deadline:
+            self.link.commands.tick()
+            self.link.wait_readable(0.02)
+            self.link.receive()
+        self.log(f"mode {mode} requested at exit: "
+                 f"{'no COMMAND_ACK' if not done or done[0] is None else f'ack result {done[0]}'}")
+
+    def summary(self) -> str:
+        t_end = self.last_sample.t if self.last_sample else 0.0
+        flown = t_end - self.t0 if self.t0 is not None else 0.0
+        wall = self.clock() - self.wall_start
+        guards = " ".join(f"{name}={count}/{seconds:.2f}s"
+                          for name, (count, seconds) in self.envelope.summary(t_end, self.clock()).items())
+        drops = ",".join(f"{k}={v}" for k, v in sorted(self.assembler.drops.items())) or "none"
+        e = self.energy or [math.nan] * 4
+        lo, hi = self.setpoint_range if self.setpoints else (math.nan, math.nan)
+        rate = f"{self.rate.rate:.1f}" if self.rate.rate is not None else "nan"
+        return (f"companion summary: reason={self.stop_reason or 'end'} flown={flown:.2f}s wall={wall:.2f}s "
+                f"frames={sum(self.frames.values())} samples={self.frames['sample']} setpoints={self.setpoints} "
+                f"dropped={drops} malformed={self.link.malformed} streams={self.link.stream_method} "
+                f"rate={rate}Hz esc_resyncs={self.esc_clock.resyncs} catch_up_steps={self.esc_clock.catch_up_steps} "
+                f"interventions: {guards} "
+                f"e0={e[0]:.3f} e_end={e[1]:.3f} e_min={e[2]:.3f} e_max={e[3]:.3f} "
+                f"phi_sp_range={_deg(lo)}..{_deg(hi)}")

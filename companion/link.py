@@ -1,0 +1,341 @@
+"""The companion's MAVLink link: connection, heartbeats, commands, stream requests, setpoints, tlog.
+
+A thin shell over one pymavlink connection (MAVLink 2, ardupilotmega dialect). It knows
+nothing about the ESC: it delivers received messages, sends what it is told, writes
+every packet of both directions to the tlog, and keeps the bookkeeping of the link
+(malformed input, the stream-request method that worked, command acknowledgements).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import select
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+os.environ.setdefault("MAVLINK20", "1")  # before pymavlink picks its wire protocol
+from pymavlink import mavutil  # noqa: E402
+
+if mavutil.mavlink.WIRE_PROTOCOL_VERSION != "2.0":  # pymavlink was imported earlier in v1
+    os.environ["MAVLINK20"] = "1"
+    mavutil.set_dialect("ardupilotmega")
+
+from companion.telemetry import roll_from_bank  # noqa: E402
+from companion.tlog import TlogWriter  # noqa: E402
+
+mavlink = mavutil.mavlink
+
+#: SET_ATTITUDE_TARGET type_mask: ArduPlane reads roll from the quaternion, pitch and
+#: throttle stay with the vehicle (DESIGN.md; 0b11000110).
+ROLL_ONLY_TYPE_MASK = 0b11000110
+
+#: What the companion needs (and NAV_CONTROLLER_OUTPUT for the log: command vs response).
+STREAMED_MESSAGES = {
+    "ATTITUDE": mavlink.MAVLINK_MSG_ID_ATTITUDE,
+    "GLOBAL_POSITION_INT": mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT,
+    "VFR_HUD": mavlink.MAVLINK_MSG_ID_VFR_HUD,
+    "WIND": mavlink.MAVLINK_MSG_ID_WIND,
+    "NAV_CONTROLLER_OUTPUT": mavlink.MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT,
+}
+
+#: The legacy streams that carry those messages on ArduPilot.
+LEGACY_STREAMS = (
+    mavlink.MAV_DATA_STREAM_EXTRA1,  # ATTITUDE
+    mavlink.MAV_DATA_STREAM_EXTRA2,  # VFR_HUD
+    mavlink.MAV_DATA_STREAM_EXTRA3,  # WIND
+    mavlink.MAV_DATA_STREAM_POSITION,  # GLOBAL_POSITION_INT
+    mavlink.MAV_DATA_STREAM_EXTENDED_STATUS,  # NAV_CONTROLLER_OUTPUT
+)
+
+_NOT_VEHICLES = (mavlink.MAV_TYPE_GCS, mavlink.MAV_TYPE_ONBOARD_CONTROLLER, mavlink.MAV_TYPE_GIMBAL,
+                 mavlink.MAV_TYPE_ADSB, mavlink.MAV_TYPE_CAMERA)
+
+
+class LinkError(RuntimeError):
+    """The vehicle cannot be reached (no heartbeat, bad connection string)."""
+
+
+def is_autopilot_heartbeat(msg: Any) -> bool:
+    return (msg.get_type() == "HEARTBEAT" and msg.type not in _NOT_VEHICLES
+            and msg.autopilot != mavlink.MAV_AUTOPILOT_INVALID)
+
+
+def roll_quaternion(roll_rad: float) -> list[float]:
+    """The attitude quaternion (w, x, y, z) of a pure roll."""
+    return [math.cos(roll_rad / 2.0), math.sin(roll_rad / 2.0), 0.0, 0.0]
+
+
+@dataclass
+class _Command:
+    command: int
+    params: tuple[float, ...]
+    on_done: Callable[[int | None], None]
+    attempts_left: int
+    sent_at: float = 0.0
+    confirmation: int = 0
+
+
+@dataclass
+class CommandQueue:
+    """COMMAND_LONGs sent one at a time, each until acknowledged or out of attempts.
+
+    ``on_done(result)`` gets the MAV_RESULT of the ack, or None when none came.
+    """
+
+    send: Callable[[int, tuple[float, ...], int], None]
+    timeout_s: float = 1.0
+    attempts: int = 2
+    clock: Callable[[], float] = time.monotonic
+    queue: deque[_Command] = field(default_factory=deque)
+    in_flight: _Command | None = None
+
+    def submit(self, command: int, params: tuple[float, ...], on_done: Callable[[int | None], None]) -> None:
+        self.queue.append(_Command(command, tuple(params) + (0.0,) * (7 - len(params)), on_done, self.attempts))
+        if self.in_flight is None:
+            self._next()
+
+    def _next(self) -> None:
+        if self.in_flight is None and self.queue:
+            self.in_flight = self.queue.popleft()
+            self._send(self.in_flight)
+
+    def _send(self, cmd: _Command) -> None:
+        cmd.sent_at = self.clock()
+        cmd.attempts_left -= 1
+        self.send(cmd.command, cmd.params, cmd.confirmation)
+        cmd.confirmation += 1
+
+    def _finish(self, result: int | None) -> None:
+        cmd, self.in_flight = self.in_flight, None
+        assert cmd is not None
+        cmd.on_done(result)  # may drop queued commands before the next one goes out
+        self._next()
+
+    def on_ack(self, msg: Any) -> None:
+        if self.in_flight is None or msg.command != self.in_flight.command:
+            return
+        if msg.result == mavlink.MAV_RESULT_IN_PROGRESS:
+            self.in_flight.sent_at = self.clock()
+            return
+        self._finish(msg.result)
+
+    def tick(self) -> None:
+        cmd = self.in_flight
+        if cmd is None or self.clock() - cmd.sent_at < self.timeout_s:
+            return
+        if cmd.attempts_left > 0:
+            self._send(cmd)
+        else:
+            self._finish(None)
+
+    def drop(self, command: int) -> None:
+        """Forget the queued (not yet sent) commands of one kind."""
+        self.queue = deque(c for c in self.queue if c.command != command)
+
+    @property
+    def idle(self) -> bool:
+        return self.in_flight is None and not self.queue
+
+
+class VehicleLink:
+    """One MAVLink connection to a vehicle, as seen by the companion."""
+
+    def __init__(self, connect: str, source_system: int = 1, source_component: int = 191,
+                 baud: int = 57600, tlog: TlogWriter | None = None,
+                 command_timeout_s: float = 1.0, command_attempts: int = 2) -> None:
+        try:
+            self.conn = mavutil.mavlink_connection(connect, baud=baud, source_system=source_system,
+                                                   source_component=source_component,
+                                                   dialect="ardupilotmega", autoreconnect=True)
+        except Exception as err:  # pymavlink raises whatever the transport raises
+            raise LinkError(f"cannot open {connect!r}: {err}") from None
+        self.connect = connect
+        self.tlog = tlog
+        self.conn.mav.set_send_callback(self._on_send)
+        self._datagrams = isinstance(self.conn, mavutil.mavudp)
+        self.target_system = 0
+        self.target_component = 0
+        self.vehicle_type: int | None = None
+        self.malformed = 0
+        self.received = 0
+        self.sent = 0
+        self.stream_method: str | None = None
+        self.stream_results: dict[str, int | None] = {}
+        self.commands = CommandQueue(self._send_command, command_timeout_s, command_attempts)
+        self.vehicle_mode: int | None = None
+
+    # -- I/O ---------------------------------------------------------------------------
+    def _on_send(self, msg: Any) -> None:
+        self.sent += 1
+        if self.tlog is not None:
+            self.tlog.write(msg.get_msgbuf())
+
+    def wait_readable(self, timeout_s: float) -> None:
+        fd = getattr(self.conn, "fd", None)
+        if fd is None:
+            time.sleep(min(timeout_s, 0.01))
+            return
+        try:
+            select.select([fd], [], [], max(0.0, timeout_s))
+        except (OSError, ValueError):
+            time.sleep(min(timeout_s, 0.01))
+
+    def receive(self) -> list[Any]:
+        """Every message waiting now; malformed input is counted and dropped."""
+        out = []
+        while True:
+            batch = self._read()
+            if batch is None:
+                return out
+            for msg in batch:
+                if msg.get_type() == "BAD_DATA":
+                    self.malformed += 1
+                    continue
+                self.received += 1
+                if self.tlog is not None:
+                    self.tlog.write(msg.get_msgbuf())
+                self._bookkeep(msg)
+                out.append(msg)
+
+    def _read(self) -> list[Any] | None:
+        """The messages of the next datagram (UDP) or the next message (streams); None when idle."""
+        if not self._datagrams:
+            try:
+                msg = self.conn.recv_msg()
+            except Exception:  # a packet pymavlink cannot decode: drop it, keep the link
+                self.malformed += 1
+                return []
+            return None if msg is None else [msg]
+        data = self.conn.recv()
+        if not data:
+            return None
+        try:
+            batch = self.conn.mav.parse_buffer(data) or []
+        except Exception:
+            self.malformed += 1
+            batch = []
+        # A UDP datagram carries whole packets: a broken one must not swallow the next datagram.
+        if self.conn.mav.buf_len() > 0:
+            self.malformed += 1
+            self._reset_parser()
+        return batch
+
+    def _reset_parser(self) -> None:
+        mav = self.conn.mav
+        mav.buf = bytearray()
+        mav.buf_index = 0
+        mav.expected_length = mavlink.HEADER_LEN_V1 + 2
+        mav.have_prefix_error = False
+
+    def _bookkeep(self, msg: Any) -> None:
+        kind = msg.get_type()
+        if kind == "COMMAND_ACK" and self._from_vehicle(msg):
+            self.commands.on_ack(msg)
+        elif kind == "HEARTBEAT" and self._from_vehicle(msg) and is_autopilot_heartbeat(msg):
+            self.vehicle_mode = msg.custom_mode
+
+    def _from_vehicle(self, msg: Any) -> bool:
+        return self.target_system != 0 and msg.get_srcSystem() == self.target_system
+
+    def close(self) -> None:
+        try:
+            self.conn.close()
+        except Exception:
+            pass
+
+    # -- start-up ------------------------------------------------------------------------
+    def send_heartbeat(self) -> None:
+        self.conn.mav.heartbeat_send(mavlink.MAV_TYPE_ONBOARD_CONTROLLER, mavlink.MAV_AUTOPILOT_INVALID,
+                                     0, 0, mavlink.MAV_STATE_ACTIVE)
+
+    def wait_vehicle(self, timeout_s: float, should_stop: Callable[[], bool] = lambda: False
+                     ) -> tuple[Any, list[Any]]:
+        """Block until an autopilot HEARTBEAT comes (sending ours at 1 Hz); take its ids.
+
+        Returns the heartbeat and the messages that came with or before it (a lockstep
+        vehicle may already have sent its first frame), for the caller to handle.
+        """
+        deadline = time.monotonic() + timeout_s
+        next_heartbeat = 0.0
+        backlog: deque[Any] = deque(maxlen=200)
+        while time.monotonic() < deadline and not should_stop():
+            now = time.monotonic()
+            if now >= next_heartbeat:
+                self.send_heartbeat()
+                next_heartbeat = now + 1.0
+            for msg in self.receive():
+                backlog.append(msg)
+                if self.target_system == 0 and is_autopilot_heartbeat(msg):
+                    self.target_system = msg.get_srcSystem()
+                    self.target_component = msg.get_srcComponent()
+                    self.vehicle_type = msg.type
+                    self.vehicle_mode = msg.custom_mode
+                    heartbeat = msg
+            if self.target_system != 0:
+                return heartbeat, list(backlog)
+            self.wait_readable(min(0.1, max(0.0, deadline - time.monotonic())))
+        raise LinkError(f"no autopilot HEARTBEAT on {self.connect} within {timeout_s:g} s")
+
+    # -- commands ------------------------------------------------------------------------
+    def _send_command(self, command: int, params: tuple[float, ...], confirmation: int) -> None:
+        self.conn.mav.command_long_send(self.target_system, self.target_component, command,
+                                        confirmation, *params)
+
+    def request_streams(self, rate_hz: float, on_done: Callable[[str], None] | None = None) -> None:
+        """SET_MESSAGE_INTERVAL for each stream; REQUEST_DATA_STREAM if any goes unaccepted."""
+        interval_us = 1e6 / rate_hz
+        names = list(STREAMED_MESSAGES)
+
+        def finished(name: str) -> Callable[[int | None], None]:
+            def done(result: int | None) -> None:
+                self.stream_results[name] = result
+                if self.stream_method is not None:
+                    return
+                if result != mavlink.MAV_RESULT_ACCEPTED:
+                    self.commands.drop(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL)
+                    self.request_data_streams(rate_hz)
+                    self.stream_method = "REQUEST_DATA_STREAM"
+                elif name == names[-1]:
+                    self.stream_method = "SET_MESSAGE_INTERVAL"
+                if self.stream_method and on_done:
+                    on_done(self.stream_method)
+            return done
+
+        for name in names:
+            self.commands.submit(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL,
+                                 (float(STREAMED_MESSAGES[name]), interval_us), finished(name))
+
+    def request_data_streams(self, rate_hz: float) -> None:
+        rate = max(1, min(65535, int(round(rate_hz))))
+        for stream in LEGACY_STREAMS:
+            self.conn.mav.request_data_stream_send(self.target_system, self.target_component, stream, rate, 1)
+
+    def mode_number(self, name: str) -> int:
+        mapping = mavutil.mode_mapping_byname(self.vehicle_type or mavlink.MAV_TYPE_FIXED_WING) or {}
+        if name not in mapping:
+            raise LinkError(f"mode {name!r} unknown for this vehicle; known: {', '.join(mapping)}")
+        return mapping[name]
+
+    def set_mode(self, name: str, on_done: Callable[[int | None], None] | None = None) -> int:
+        """DO_SET_MODE (custom mode); the legacy SET_MODE message if it goes unacknowledged."""
+        number = self.mode_number(name)
+
+        def done(result: int | None) -> None:
+            if result is None:
+                self.conn.mav.set_mode_send(self.target_system, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, number)
+            if on_done:
+                on_done(result)
+
+        self.commands.submit(mavlink.MAV_CMD_DO_SET_MODE,
+                             (float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED), float(number)), done)
+        return number
+
+    # -- setpoints -------------------------------------------------------------------------
+    def send_bank_setpoint(self, time_boot_ms: int, bank_rad: float) -> None:
+        """SET_ATTITUDE_TARGET for the paper's bank ``bank_rad`` (sent as NED roll = -bank)."""
+        self.conn.mav.set_attitude_target_send(
+            time_boot_ms, self.target_system, self.target_component, ROLL_ONLY_TYPE_MASK,
+            roll_quaternion(roll_from_bank(bank_rad)), 0.0, 0.0, 0.0, 0.0)

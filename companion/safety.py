@@ -1,0 +1,177 @@
+"""The safety envelope between the ESC's bank command and the link: pure, no I/O.
+
+Four guards, in priority order: link loss (no valid telemetry for a while: send nothing,
+so the vehicle's own setpoint timeout applies), altitude floor and minimum airspeed
+(wings level until a recovery value is reached, with hysteresis; the floor may look
+ahead along the current sink rate) and the bank limit.
+Like simple-pid's ``auto_mode``, a takeover is bumpless both ways: while the envelope
+commands, or clips, the ESC's estimate phi_hat is back-calculated so that
+phi_hat + dither equals what is actually flown; the integrator cannot wind up and the
+ESC resumes from the flown bank when the envelope lets go. Every engagement is an
+``Intervention`` the caller logs; counts and durations go into the flight summary.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+GUARDS = ("link_loss", "altitude_floor", "min_airspeed", "bank_limit")
+
+
+@dataclass(frozen=True)
+class EnvelopeLimits:
+    bank_limit_rad: float = math.radians(60.0)
+    floor_enabled: bool = True
+    floor_m: float = 2.0
+    floor_recovery_m: float = 4.0
+    floor_lookahead_s: float = 0.5
+    airspeed_enabled: bool = True
+    min_airspeed: float = 6.0
+    airspeed_recovery: float = 8.0
+    link_loss_s: float = 1.0
+    bank_release_s: float = 0.5
+
+    @classmethod
+    def from_config(cls, envelope: dict[str, Any]) -> "EnvelopeLimits":
+        floor, speed = envelope["altitude_floor"], envelope["min_airspeed"]
+        return cls(
+            bank_limit_rad=math.radians(envelope["bank_limit_deg"]),
+            floor_enabled=floor["enabled"], floor_m=floor["floor_m"],
+            floor_recovery_m=floor["recovery_m"], floor_lookahead_s=floor["lookahead_s"],
+            airspeed_enabled=speed["enabled"], min_airspeed=speed["airspeed_ms"],
+            airspeed_recovery=speed["recovery_ms"],
+            link_loss_s=envelope["link_loss_s"], bank_release_s=envelope["bank_release_s"],
+        )
+
+
+@dataclass(frozen=True)
+class Intervention:
+    """A guard engaging (``engaged``) or letting go, at vehicle time ``t`` (s)."""
+
+    guard: str
+    engaged: bool
+    t: float
+    reason: str
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What to fly: the bank setpoint and, when not None, the phi_hat the ESC must hold."""
+
+    bank_setpoint_rad: float
+    phi_hat_hold: float | None
+    status: str
+
+
+@dataclass
+class _GuardRecord:
+    active: bool = False
+    since: float = 0.0
+    count: int = 0
+    seconds: float = 0.0
+
+
+@dataclass
+class Envelope:
+    limits: EnvelopeLimits = field(default_factory=EnvelopeLimits)
+
+    def __post_init__(self) -> None:
+        self.guards = {name: _GuardRecord() for name in GUARDS}
+        self.pending: list[Intervention] = []
+        self._last_clip_t = -math.inf
+
+    # -- bookkeeping ---------------------------------------------------------------
+    def _set(self, guard: str, active: bool, t: float, reason: str, clock_s: float | None = None) -> None:
+        """Engage or release; durations are counted on ``clock_s`` when given, else on t."""
+        rec = self.guards[guard]
+        if active == rec.active:
+            return
+        now = t if clock_s is None else clock_s
+        if active:
+            rec.count += 1
+            rec.since = now
+        else:
+            rec.seconds += max(0.0, now - rec.since)
+        rec.active = active
+        self.pending.append(Intervention(guard, active, t, reason))
+
+    def take_interventions(self) -> list[Intervention]:
+        out, self.pending = self.pending, []
+        return out
+
+    def active(self, guard: str) -> bool:
+        return self.guards[guard].active
+
+    @property
+    def link_lost(self) -> bool:
+        return self.guards["link_loss"].active
+
+    @property
+    def status(self) -> str:
+        on = [name for name in GUARDS if self.guards[name].active]
+        return ",".join(on) if on else "ok"
+
+    def summary(self, t_end: float, clock_end_s: float | None = None) -> dict[str, tuple[int, float]]:
+        """guard -> (engagements, seconds engaged), counting a guard still engaged.
+
+        Link loss is timed on the caller's clock (``clock_end_s``): vehicle time stops with it.
+        """
+        out = {}
+        for name, rec in self.guards.items():
+            end = clock_end_s if name == "link_loss" and clock_end_s is not None else t_end
+            seconds = rec.seconds + (max(0.0, end - rec.since) if rec.active else 0.0)
+            out[name] = (rec.count, seconds)
+        return out
+
+    # -- guards ----------------------------------------------------------------------
+    def link_update(self, seconds_since_telemetry: float, t: float, clock_s: float | None = None) -> bool:
+        """Report how long ago the last valid sample came (wall clock); True = link lost.
+
+        ``t`` is the vehicle time for the log, ``clock_s`` the caller's clock (wall) on
+        which the outage is timed.
+        """
+        lost = seconds_since_telemetry > self.limits.link_loss_s
+        if lost != self.link_lost:
+            reason = (f"no valid telemetry for {seconds_since_telemetry:.2f} s: setpoints stopped"
+                      if lost else "telemetry back: setpoints resume")
+            if lost and clock_s is not None:
+                clock_s -= seconds_since_telemetry  # the outage began with the last sample
+            self._set("link_loss", lost, t, reason, clock_s)
+        return lost
+
+    def __call__(self, sample: Any, esc_bank_rad: float, dither_rad: float) -> Decision:
+        """The setpoint to fly for this sample, given the ESC's command and its dither."""
+        lim = self.limits
+        t = sample.t
+        if lim.floor_enabled:
+            sink = max(0.0, -sample.V * math.sin(sample.gamma))
+            predicted = sample.z - sink * lim.floor_lookahead_s
+            if self.active("altitude_floor"):
+                if sample.z >= lim.floor_recovery_m and predicted >= lim.floor_m:
+                    self._set("altitude_floor", False, t, f"z={sample.z:.2f} m >= recovery {lim.floor_recovery_m} m")
+            elif predicted < lim.floor_m:
+                self._set("altitude_floor", True, t, f"z={sample.z:.2f} m, in {lim.floor_lookahead_s:g} s "
+                          f"{predicted:.2f} m < floor {lim.floor_m} m: wings level")
+        if lim.airspeed_enabled:
+            if self.active("min_airspeed"):
+                if sample.V >= lim.airspeed_recovery:
+                    self._set("min_airspeed", False, t, f"V={sample.V:.2f} m/s >= recovery {lim.airspeed_recovery} m/s")
+            elif sample.V < lim.min_airspeed:
+                self._set("min_airspeed", True, t, f"V={sample.V:.2f} m/s < minimum {lim.min_airspeed} m/s: wings level")
+        if self.active("altitude_floor") or self.active("min_airspeed"):
+            self._set("bank_limit", False, t, "superseded by wings level")
+            self._last_clip_t = -math.inf
+            return Decision(0.0, 0.0 - dither_rad, self.status)
+        limit = lim.bank_limit_rad
+        if abs(esc_bank_rad) > limit:
+            bank = math.copysign(limit, esc_bank_rad)
+            self._last_clip_t = t
+            self._set("bank_limit", True, t,
+                      f"ESC asks {math.degrees(esc_bank_rad):.1f} deg, limit {math.degrees(limit):.1f} deg")
+            return Decision(bank, bank - dither_rad, self.status)
+        # Released only after bank_release_s inside the limit: one event per episode, not per frame.
+        if self.active("bank_limit") and t - self._last_clip_t >= lim.bank_release_s:
+            self._set("bank_limit", False, t, f"ESC command within the limit for {lim.bank_release_s:g} s")
+        return Decision(esc_bank_rad, None, self.status)

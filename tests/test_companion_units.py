@@ -1,0 +1,265 @@
+"""The companion's pure parts: telemetry assembly, Wdot filter, envelope, ESC clock, config, signing, tlog."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import struct
+
+import numpy as np
+import pytest
+
+from companion.app import EscClock, RateMonitor
+from companion.config import WIDE_ENVELOPE, load_config
+from companion.link import CommandQueue, mavlink, roll_quaternion
+from companion.safety import Envelope, EnvelopeLimits
+from companion.schema import ConfigError
+from companion.signing import SigningError, key_from_text, load_signing_key
+from companion.telemetry import Telemetry
+from companion.telemetry_in import TelemetryAssembler
+from companion.tlog import TlogWriter
+from companion.wind_rate import WindRateEstimator
+
+
+def tick(asm, t_ms, V=14.0, z_m=10.0, vz_cms=-150, yaw=0.3, roll=0.2, wind=(0.0, 5.0), with_wind=True):
+    asm.on_message(mavlink.MAVLink_global_position_int_message(t_ms, 0, 0, 0, int(z_m * 1000), 0, 0, vz_cms, 0))
+    asm.on_message(mavlink.MAVLink_vfr_hud_message(V, V, 0, 0, 0, 0))
+    if with_wind:
+        asm.on_message(mavlink.MAVLink_wind_message(wind[0], wind[1], 0))
+    return asm.on_message(mavlink.MAVLink_attitude_message(t_ms, roll, 0, yaw, 0, 0, 0))
+
+
+# -- telemetry in --------------------------------------------------------------------------
+def test_sample_is_si_in_the_paper_frame():
+    frame = tick(TelemetryAssembler(), 1500, V=14.0, z_m=7.25, vz_cms=-350, yaw=math.radians(30), roll=0.2,
+                 wind=(0.0, 7.0))
+    s = frame.sample
+    assert frame.kind == "sample" and s.t == 1.5
+    assert s.z == pytest.approx(7.25) and s.V == pytest.approx(14.0)
+    assert s.gamma == pytest.approx(math.asin(3.5 / 14.0))  # vz down-positive: -350 cm/s is a climb
+    assert s.psi == pytest.approx(math.radians(60))  # yaw 30 deg from North = 60 deg from East
+    assert s.phi == pytest.approx(-0.2)  # right wing down is a negative paper bank
+    assert s.wind == pytest.approx(7.0)
+
+
+def test_wind_from_another_direction_is_projected_on_north():
+    frame = tick(TelemetryAssembler(), 20, wind=(90.0, 6.0))
+    assert frame.sample.wind == pytest.approx(0.0, abs=1e-6)
+    frame = tick(TelemetryAssembler(), 20, wind=(180.0, 6.0))
+    assert frame.sample.wind == pytest.approx(-6.0)
+
+
+def test_missing_stale_out_of_order_duplicate_and_non_finite_are_dropped():
+    asm = TelemetryAssembler(max_age_s=0.1, need_wind=True)
+    assert tick(asm, 0, with_wind=False).reason == "missing"
+    assert tick(asm, 20).kind == "sample"
+    # WIND stops: after 100 ms its last value is stale
+    kinds = [tick(asm, t, with_wind=False).reason for t in range(40, 200, 20)]
+    assert kinds[:5] == [None] * 5 and set(kinds[5:]) == {"stale"}
+    assert tick(asm, 200).kind == "sample"
+    assert asm.on_message(mavlink.MAVLink_attitude_message(200, 0, 0, 0, 0, 0, 0)).kind == "duplicate"
+    assert asm.on_message(mavlink.MAVLink_attitude_message(180, 0, 0, 0, 0, 0, 0)).kind == "out_of_order"
+    assert tick(asm, 220, roll=float("nan")).reason == "non_finite"
+    assert tick(asm, 240, V=0.0).reason == "non_finite"
+    assert tick(asm, 260).kind == "sample"
+    assert asm.drops == {"missing": 1, "stale": 3, "duplicate": 1, "out_of_order": 1, "non_finite": 2}
+
+
+def test_j2_does_not_need_wind_and_a_reboot_restarts_the_clock():
+    asm = TelemetryAssembler(need_wind=False)
+    assert tick(asm, 60000, with_wind=False).kind == "sample"
+    frame = tick(asm, 20, with_wind=False)
+    assert frame.kind == "sample" and frame.restarted
+
+
+# -- Wdot filter ---------------------------------------------------------------------------
+def test_wind_rate_filter_recovers_wdot_flown_in_the_point_mass_plant():
+    """Fly case 1 open loop (a bank sine) through the logistic shear; differentiate the
+    W(z(t)) the WIND message would carry at 50 Hz; compare with the true dW/dz * zdot."""
+    from sitl.paper.cases import load_case
+    from sitl.plants.point_mass_vehicle import PointMassVehicle
+
+    case = load_case(1)
+    vehicle = PointMassVehicle(case.wind, case.initial, dt=1e-3, bank_time_constant=0.0)
+    tau, dt = 0.05, 0.02
+    est = WindRateEstimator(dt, tau)
+    measured, true = [], []
+    for k in range(300):
+        s = vehicle.state()
+        measured.append(est.step(float(np.float32(-s.wind_north))))  # WIND.speed is a float32
+        true.append(case.wind.gradient(s.z) * s.V * math.sin(s.gamma))
+        for _ in range(20):
+            vehicle.step(0.4 * math.sin(1.0 * vehicle.t))
+    measured, true = np.array(measured), np.array(true)
+    assert np.ptp(true) > 10.0  # the flight crosses the shear layer: Wdot spans > 10 m/s^2
+    lag = int(round(tau / dt))  # the filter lags by about tau: compare with the shifted truth
+    err_lagged = measured[lag + 5:] - true[5:-lag]
+    assert np.sqrt(np.mean(err_lagged ** 2)) < 0.05 * np.ptp(true)
+    assert np.sqrt(np.mean((measured[5:] - true[5:]) ** 2)) < 0.15 * np.ptp(true)
+
+
+def test_wind_rate_filter_is_a_derivative_at_low_frequency_and_bounded_above():
+    est = WindRateEstimator(0.02, 0.05)
+    out = [est.step(3.0 + 2.0 * 0.02 * k) for k in range(200)]  # a ramp of 2 m/s^2
+    assert out[0] == pytest.approx(0.0, abs=1e-9)  # settled at the first sample: no spike
+    assert out[-1] == pytest.approx(2.0, rel=1e-6)
+    est.reset()
+    noise = [est.step(0.1 * (-1) ** k) for k in range(200)]  # Nyquist: the gain is bounded by 2/dt... and by 1/tau
+    assert max(abs(v) for v in noise[10:]) <= 0.2 / 0.05 + 1e-9
+
+
+# -- envelope --------------------------------------------------------------------------------
+def sample(t=1.0, z=10.0, V=14.0):
+    return Telemetry(t=t, V=V, z=z, gamma=0.0, psi=0.0)
+
+
+def test_bank_limit_clips_and_back_calculates_phi_hat():
+    env = Envelope(EnvelopeLimits(bank_limit_rad=math.radians(60), bank_release_s=0.3))
+    d = env(sample(), math.radians(80), dither_rad=0.3)
+    assert d.bank_setpoint_rad == pytest.approx(math.radians(60))
+    assert d.phi_hat_hold == pytest.approx(math.radians(60) - 0.3)  # phi_hat + dither = what is flown
+    d = env(sample(t=1.02), math.radians(-70), dither_rad=-0.1)
+    assert d.bank_setpoint_rad == pytest.approx(math.radians(-60))
+    d = env(sample(t=1.2), 0.2, dither_rad=0.1)
+    assert d.bank_setpoint_rad == 0.2 and d.phi_hat_hold is None
+    assert env.active("bank_limit")  # one episode: not released before 0.3 s inside the limit
+    env(sample(t=1.35), 0.2, dither_rad=0.1)
+    assert env.summary(2.0)["bank_limit"] == (1, pytest.approx(0.35))
+    events = env.take_interventions()
+    assert [(e.guard, e.engaged) for e in events] == [("bank_limit", True), ("bank_limit", False)]
+
+
+def test_altitude_floor_has_hysteresis_and_hands_back_bumplessly():
+    env = Envelope(EnvelopeLimits(floor_m=3.0, floor_recovery_m=5.0, floor_lookahead_s=0.0))
+    assert env(sample(z=3.5), 0.5, 0.1).bank_setpoint_rad == 0.5
+    d = env(sample(t=2.0, z=2.9), 0.5, 0.1)
+    assert d.bank_setpoint_rad == 0.0 and d.phi_hat_hold == pytest.approx(-0.1)
+    assert env(sample(t=2.5, z=4.9), 0.5, 0.1).bank_setpoint_rad == 0.0
+    assert env(sample(t=3.0, z=5.0), 0.5, 0.1).bank_setpoint_rad == 0.5
+    assert env.summary(3.0)["altitude_floor"] == (1, pytest.approx(1.0))
+
+
+def test_altitude_floor_looks_ahead_along_the_sink_rate():
+    env = Envelope(EnvelopeLimits(floor_m=3.0, floor_recovery_m=6.0, floor_lookahead_s=1.0))
+    level = Telemetry(t=1.0, V=14.0, z=8.0, gamma=0.0, psi=0.0)
+    diving = Telemetry(t=1.0, V=14.0, z=8.0, gamma=-0.5, psi=0.0)  # sinking 6.7 m/s: 1.3 m in 1 s
+    assert env(level, 0.5, 0.0).bank_setpoint_rad == 0.5
+    assert env(diving, 0.5, 0.0).bank_setpoint_rad == 0.0 and env.active("altitude_floor")
+
+
+def test_min_airspeed_guard_and_link_loss():
+    env = Envelope(EnvelopeLimits(min_airspeed=6.0, airspeed_recovery=8.0, link_loss_s=0.5))
+    assert env(sample(V=5.9), 0.4, 0.0).bank_setpoint_rad == 0.0
+    assert env(sample(t=1.1, V=7.0), 0.4, 0.0).bank_setpoint_rad == 0.0
+    assert env(sample(t=1.2, V=8.5), 0.4, 0.0).bank_setpoint_rad == 0.4
+    assert not env.link_update(0.4, 1.2)
+    assert env.link_update(0.6, 1.2, clock_s=100.6) and env.link_lost and env.status == "link_loss"
+    assert not env.link_update(0.0, 1.3, clock_s=103.0)
+    assert env.summary(1.3)["link_loss"] == (1, pytest.approx(3.0))  # timed on the wall clock
+
+
+def test_esc_hold_keeps_the_flown_bank_continuous_after_a_takeover():
+    """simple-pid's auto_mode: when the envelope lets go, the ESC resumes from what was flown."""
+    config = load_config(preset="case1-esc2")
+    from companion.controllers import build_esc
+
+    esc = build_esc(config, 0.02)
+    env = Envelope(EnvelopeLimits(floor_m=3.0, floor_recovery_m=5.0, floor_lookahead_s=0.0))
+    flown = []
+    for k in range(200):
+        t = 0.02 * k
+        z = 10.0 if k < 50 or k >= 120 else 2.0
+        phi = esc.step(t, 1.0 + 0.1 * math.sin(t))
+        d = env(sample(t=t, z=z), phi, float(esc.components["dither"][0]))
+        if d.phi_hat_hold is not None:
+            esc.hold(d.phi_hat_hold)
+        flown.append(d.bank_setpoint_rad)
+    assert all(b == 0.0 for b in flown[50:120])
+    assert abs(flown[120]) < 0.05  # no jump by the dither amplitude (0.4 rad) at hand-back
+
+
+# -- ESC clock and rate ------------------------------------------------------------------------
+def test_esc_clock_steps_a_fixed_grid_on_vehicle_time():
+    clock = EscClock(0.02, max_catch_up=5)
+    assert clock.advance(1.00) == [1.00]
+    assert clock.advance(1.02) == pytest.approx([1.02])
+    assert clock.advance(1.061) == pytest.approx([1.04, 1.06])  # a lost frame: two steps
+    assert clock.advance(1.065) == []  # early: no step
+    assert clock.advance(1.5) == [1.5] and clock.resyncs == 1  # a long gap re-synchronises
+    rate = RateMonitor(1.0)
+    rates = [rate.frame(0.04 * k) for k in range(60)]
+    assert [r for r in rates if r is not None][0] == pytest.approx(25.0)
+
+
+# -- link pieces -------------------------------------------------------------------------------
+def test_command_queue_retries_then_gives_up_and_sends_one_at_a_time():
+    sent, results, now = [], [], [0.0]
+    q = CommandQueue(lambda c, p, conf: sent.append((c, conf)), timeout_s=1.0, attempts=2, clock=lambda: now[0])
+    q.submit(511, (30.0,), results.append)
+    q.submit(176, (1.0, 15.0), results.append)
+    assert sent == [(511, 0)]
+    now[0] = 1.1
+    q.tick()
+    assert sent == [(511, 0), (511, 1)]  # retry with confirmation 1
+    now[0] = 2.2
+    q.tick()
+    assert results == [None] and sent[-1] == (176, 0)
+    q.on_ack(mavlink.MAVLink_command_ack_message(176, mavlink.MAV_RESULT_ACCEPTED))
+    assert results == [None, 0] and q.idle
+
+
+def test_roll_quaternion_is_a_unit_pure_roll():
+    q = roll_quaternion(0.5)
+    assert q[2] == q[3] == 0.0 and math.hypot(q[0], q[1]) == pytest.approx(1.0)
+    assert 2 * math.atan2(q[1], q[0]) == pytest.approx(0.5)
+
+
+# -- config ------------------------------------------------------------------------------------
+def test_config_from_preset_with_overrides(tmp_path):
+    path = tmp_path / "my.yaml"
+    path.write_text("preset: case1-esc2\nesc2:\n  a: 0.3\nenvelope:\n  bank_limit_deg: 45\n")
+    config = load_config(path)
+    assert config["controller"] == "esc2" and config["esc2"]["a"] == 0.3
+    assert config["esc2"]["c1"] == 8.2  # from the preset
+    assert config["envelope"]["bank_limit_deg"] == 45.0
+    assert config["telemetry"]["rate_hz"] == 50.0 and config["link"]["source_component"] == 191
+    wide = load_config(preset="case1-esc2", overrides={"envelope": WIDE_ENVELOPE})
+    assert not wide["envelope"]["altitude_floor"]["enabled"]
+
+
+@pytest.mark.parametrize("text, key", [
+    ("preset: case1-esc2\nfoo: 1\n", "foo"),
+    ("preset: case1-esc2\nenvelope:\n  altitude_floor:\n    floor_m: 5\n    recovery_m: 4\n",
+     "envelope.altitude_floor.recovery_m"),
+    ("controller: esc1\nobjective: j2\n", "esc1"),
+    ("preset: 3\n", "preset"),
+    ("[1, 2]\n", "<top>"),
+    ("preset: case1-esc2\nlink:\n  source_component: 300\n", "link.source_component"),
+])
+def test_config_errors_name_the_key(tmp_path, text, key):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert err.value.key == key
+
+
+# -- signing and tlog ------------------------------------------------------------------------
+def test_signing_key_formats(tmp_path):
+    hex_key = "ab" * 32
+    assert key_from_text(f"  {hex_key}\n") == bytes.fromhex(hex_key)
+    assert key_from_text("my passphrase\n") == hashlib.sha256(b"my passphrase").digest()
+    (tmp_path / "empty").write_text("  \n")
+    with pytest.raises(SigningError, match="empty"):
+        load_signing_key(tmp_path / "empty")
+    with pytest.raises(SigningError, match="cannot read"):
+        load_signing_key(tmp_path / "missing")
+
+
+def test_tlog_records_are_stamp_plus_packet(tmp_path):
+    path = tmp_path / "x.tlog"
+    packet = mavlink.MAVLink_heartbeat_message(18, 8, 0, 0, 4, 3).pack(mavlink.MAVLink(None, 1, 191))
+    with TlogWriter(path) as log:
+        log.write(packet, unix_time_s=1700000000.25)
+    data = path.read_bytes()
+    assert struct.unpack(">Q", data[:8])[0] == 1700000000250000 and data[8:] == packet
