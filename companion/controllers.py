@@ -16,30 +16,30 @@ from companion.esc import AugmentedESC, ClassicESC
 from companion.objective import UniformDisturbance
 from companion.schema import ConfigError, Field, load_yaml, validate
 
-ESC1_SCHEMA = {
-    "omega": Field(float, minimum=1e-6, doc="dither frequency omega_1, rad/s"),
-    "a": Field(float, minimum=0.0, doc="dither amplitude a_1, rad"),
-    "b": Field(float, doc="demodulation amplitude b_1"),
+# Keys both structures share: the dither a sin(omega t), the demodulation
+# b sin(omega t + phase) and the initial estimate.
+PERTURBATION_SCHEMA = {
+    "omega": Field(float, minimum=1e-6, doc="dither frequency, rad/s"),
+    "a": Field(float, minimum=0.0, doc="dither amplitude, rad"),
+    "b": Field(float, doc="demodulation amplitude"),
     "phase": Field(float, doc="demodulation phase, rad: b sin(omega t + phase)"),
-    "k": Field(float, doc="integrator gain k_1 (> 0 maximises J)"),
-    "h": Field(float, minimum=1e-9, doc="high-pass corner s/(s+h), rad/s"),
-    "lowpass": Field(float, default=None, minimum=1e-9, doc="optional low-pass corner wl/(s+wl), rad/s"),
     "phi_hat0": Field(float, default=0.0, doc="initial bank estimate, rad (the paper does not give it)"),
 }
 
+ESC1_SCHEMA = {
+    **PERTURBATION_SCHEMA,
+    "k": Field(float, doc="integrator gain k_1 (> 0 maximises J)"),
+    "h": Field(float, minimum=1e-9, doc="high-pass corner s/(s+h), rad/s"),
+    "lowpass": Field(float, default=None, minimum=1e-9, doc="optional low-pass corner wl/(s+wl), rad/s"),
+}
+
 ESC2_SCHEMA = {
-    "omega": Field(float, minimum=1e-6, doc="dither frequency omega_2, rad/s"),
-    "a": Field(float, minimum=0.0, doc="dither amplitude a_2, rad"),
-    "b": Field(float, doc="demodulation amplitude b_2"),
-    "phase": Field(float, doc="demodulation phase, rad: b sin(omega t + phase)"),
+    **PERTURBATION_SCHEMA,
     "k2": Field(float, doc="Block 2 gain"),
     "c1": Field(float, minimum=1e-9, doc="Block 2 resonance, rad/s"),
     "c2": Field(float, doc="Block 2 phase, rad"),
     "c3": Field(float, doc="Block 1 notch, rad/s"),
-    "c4": Field(float, minimum=1e-9, doc="Block 1 pole, rad/s (must be stable)"),
-    "c5": Field(float, minimum=1e-9, doc="Block 1 pole, rad/s (must be stable)"),
-    "c6": Field(float, minimum=1e-9, doc="Block 1 pole, rad/s (must be stable)"),
-    "phi_hat0": Field(float, default=0.0, doc="initial bank estimate, rad (the paper does not give it)"),
+    **{name: Field(float, minimum=1e-9, doc="Block 1 pole, rad/s (must be stable)") for name in ("c4", "c5", "c6")},
 }
 
 DISTURBANCE_SCHEMA = {
