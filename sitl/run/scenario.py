@@ -1,0 +1,196 @@
+"""Headless-run scenarios: the YAML schema, loading by path or shipped name, and the result.
+
+A scenario says which plant flies in which wind from which state, which companion set-up
+flies it, for how long, and what counts as a pass. A paper scenario names ``case: N`` and
+takes its wind and initial state from ``sitl.paper.cases`` (one source of truth); any key
+given in the file overrides the case. Errors are ``ConfigError``s naming the dotted key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from companion.controllers import load_preset, preset_names
+from companion.schema import ConfigError, Field, load_yaml, merge, validate
+from sitl.paper.cases import CASE_NUMBERS, INITIAL_SCHEMA, load_case
+from sitl.plants.base import InitialState
+from sitl.wind import PROFILES, make_wind
+
+PLANTS = ("jsbsim", "point-mass")
+VERDICTS = ("pass", "fail")
+
+CRITERIA_SCHEMA = {
+    "not_ditched": Field(bool, default=True, doc="fail if the glider reached the sea"),
+    "max_abs_energy_drift": Field(float, default=None, minimum=0.0,
+                                  doc="bound on |e_end - e0| / e0 (specific total energy)"),
+    "min_altitude_m": Field(float, default=None, doc="lowest height above the sea allowed, m"),
+    "max_load_factor": Field(float, default=None, minimum=0.0, doc="highest load factor allowed, g"),
+    "min_time_aloft_s": Field(float, default=None, minimum=0.0, doc="shortest flight allowed, s"),
+    "max_missed_frames": Field(int, default=None, minimum=0,
+                               doc="lockstep frames the bridge may time out on"),
+}
+
+COMPANION_SCHEMA = {
+    "preset": Field(str, default=None, doc="a shipped companion preset such as case1-esc2"),
+    "config": Field(dict, default=None, doc="companion config keys, merged over the preset"),
+}
+
+TIMEOUTS_SCHEMA = {
+    "startup_s": Field(float, default=30.0, minimum=0.1,
+                       doc="wall time allowed until the first telemetry reaches the tlog"),
+    "stall_s": Field(float, default=10.0, minimum=0.1,
+                     doc="wall time allowed without the tlog growing once flying"),
+    "stop_s": Field(float, default=5.0, minimum=0.1,
+                    doc="wall time allowed for each process to exit after SIGTERM"),
+}
+
+SCENARIO_SCHEMA = {
+    "description": Field(str, default="", doc="one line shown in listings"),
+    "case": Field(int, default=None, choices=CASE_NUMBERS,
+                  doc="paper case: default wind and initial state from sitl/paper/cases"),
+    "plant": Field(str, choices=PLANTS),
+    "wind": Field(str, default=None, choices=tuple(PROFILES), doc="shear profile"),
+    "wind_params": Field(dict, default=None, doc="profile parameters (default: the paper's)"),
+    "initial": Field(dict, default=None, doc="x, y, z, V, gamma, psi (each overrides the case)"),
+    "bridge": Field(dict, default=None, doc="extra bridge config keys, merged last"),
+    "companion": COMPANION_SCHEMA,
+    "duration_s": Field(float, minimum=0.01, doc="simulated flight time, s"),
+    "link_rate_hz": Field(float, default=50.0, minimum=1.0, maximum=1000.0,
+                          doc="telemetry rate the companion requests (ATTITUDE, ...)"),
+    "lockstep_timeout_s": Field(float, default=1.0, minimum=0.01,
+                                doc="wall time the bridge waits for a setpoint before a missed frame"),
+    "timeouts": TIMEOUTS_SCHEMA,
+    "criteria": CRITERIA_SCHEMA,
+    "expect": Field(str, default=None, choices=VERDICTS,
+                    doc="the verdict this scenario is known to give (docs and tests read it)"),
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario with the case resolved into explicit values."""
+
+    name: str
+    source: str
+    description: str
+    plant: str
+    wind_name: str
+    wind_params: dict[str, float]
+    initial: InitialState
+    companion_preset: str | None
+    companion_config: dict[str, Any]
+    duration_s: float
+    link_rate_hz: float
+    lockstep_timeout_s: float
+    bridge_overrides: dict[str, Any] = field(default_factory=dict)
+    timeouts: dict[str, float] = field(default_factory=dict)
+    criteria: dict[str, Any] = field(default_factory=dict)
+    expect: str | None = None
+    case: int | None = None
+
+    def with_duration(self, duration_s: float) -> "Scenario":
+        if not duration_s > 0:
+            raise ConfigError("duration_s", f"must be > 0, got {duration_s!r}")
+        return dataclasses.replace(self, duration_s=float(duration_s))
+
+    def as_dict(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["initial"] = dataclasses.asdict(self.initial)
+        return out
+
+
+def scenarios_folder() -> Path:
+    return Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def shipped_names() -> list[str]:
+    return sorted(p.stem for p in scenarios_folder().glob("*.yaml"))
+
+
+def resolve_path(name_or_path: str) -> Path:
+    """A scenario file from a path, or from a shipped name such as ``default``."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    shipped = scenarios_folder() / f"{name_or_path}.yaml"
+    if "/" not in name_or_path and shipped.is_file():
+        return shipped
+    raise ConfigError("scenario", f"no file and no shipped scenario named {name_or_path!r}; "
+                      f"shipped: {', '.join(shipped_names())}")
+
+
+def load_scenario(name_or_path: str) -> Scenario:
+    path = resolve_path(name_or_path)
+    return parse_scenario(load_yaml(path), name=path.stem, source=str(path))
+
+
+def parse_scenario(data: Any, name: str, source: str) -> Scenario:
+    s = validate(data, SCENARIO_SCHEMA, source=source)
+    case = load_case(s["case"]) if s["case"] is not None else None
+
+    wind_name = s["wind"] or (case.wind_name if case else None)
+    if wind_name is None:
+        raise ConfigError("wind", "missing required key (or give case: N)", source)
+    if s["wind_params"] is not None:
+        wind_params = dict(s["wind_params"])
+    elif case is not None and wind_name == case.wind_name:
+        wind_params = dataclasses.asdict(case.wind)
+    else:
+        wind_params = {}
+    try:
+        wind_params = dataclasses.asdict(make_wind(wind_name, **wind_params))
+    except (TypeError, ValueError) as err:
+        raise ConfigError("wind_params", str(err), source) from None
+
+    initial_raw = dict(s["initial"] or {})
+    if case is not None:
+        initial_raw = merge(dataclasses.asdict(case.initial), initial_raw)
+    elif s["initial"] is None:
+        raise ConfigError("initial", "missing required key (or give case: N)", source)
+    initial = InitialState(**validate(initial_raw, INITIAL_SCHEMA, "initial.", source))
+
+    preset = s["companion"]["preset"]
+    overrides = s["companion"]["config"] or {}
+    if preset is None and not overrides:
+        raise ConfigError("companion", "give a preset or a config (or both)", source)
+    if preset is not None and preset not in preset_names():
+        raise ConfigError("companion.preset", f"unknown preset {preset!r}; shipped: "
+                          f"{', '.join(preset_names())}", source)
+    merged = merge(load_preset(preset) if preset else {}, overrides)
+    check_companion_config(merged, source)
+    check_bridge_overrides(dict(s["bridge"] or {}), source)
+
+    return Scenario(
+        name=name, source=source, description=s["description"], plant=s["plant"],
+        wind_name=wind_name, wind_params=wind_params, initial=initial,
+        companion_preset=preset, companion_config=dict(overrides),
+        duration_s=s["duration_s"], link_rate_hz=s["link_rate_hz"],
+        lockstep_timeout_s=s["lockstep_timeout_s"],
+        bridge_overrides=dict(s["bridge"] or {}),
+        timeouts=s["timeouts"], criteria=s["criteria"], expect=s["expect"], case=s["case"],
+    )
+
+
+def check_companion_config(merged: dict[str, Any], source: str) -> None:
+    """Validate preset + overrides as the companion will; keys named ``companion.config.*``."""
+    from companion.config import validate_config
+
+    try:
+        validate_config(merged, source=None)
+    except ConfigError as err:
+        message = str(err).split(": ", 1)[1]
+        raise ConfigError(f"companion.config.{err.key}", message, source) from None
+
+
+def check_bridge_overrides(overrides: dict[str, Any], source: str) -> None:
+    """Validate the ``bridge:`` keys against the bridge's own schema; keys named ``bridge.*``."""
+    from sitl.bridge.config import DEFAULT_PATH, SCHEMA
+
+    try:
+        validate(merge(load_yaml(DEFAULT_PATH), overrides), SCHEMA)
+    except ConfigError as err:
+        message = str(err).split(": ", 1)[1]
+        raise ConfigError(f"bridge.{err.key}", message, source) from None

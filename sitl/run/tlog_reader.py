@@ -1,0 +1,239 @@
+"""Decode a tlog into time series, from standard MAVLink messages only (works on ArduPlane logs).
+
+The vehicle is the system whose HEARTBEAT names a real autopilot (else the sender of the
+first ATTITUDE). Times are the vehicle's ``time_boot_ms`` in seconds from its first
+stamped message; a message without a time field (VFR_HUD) takes the stamp of the next
+stamped message from the vehicle, since a telemetry tick ends with its ATTITUDE.
+Repeated stamps (a tick re-sent while waiting) are kept once.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+MAV_AUTOPILOT_INVALID = 8
+EARTH_RADIUS_M = 6_378_137.0
+
+#: message type -> fields kept (with their scale to SI units)
+VEHICLE_FIELDS: dict[str, dict[str, float]] = {
+    "ATTITUDE": {"roll": 1.0, "pitch": 1.0, "yaw": 1.0},
+    "GLOBAL_POSITION_INT": {"lat": 1e-7, "lon": 1e-7, "relative_alt": 1e-3,
+                            "vx": 1e-2, "vy": 1e-2, "vz": 1e-2},
+    "VFR_HUD": {"airspeed": 1.0, "groundspeed": 1.0, "climb": 1.0},
+    "LOCAL_POSITION_NED": {"x": 1.0, "y": 1.0, "z": 1.0, "vx": 1.0, "vy": 1.0, "vz": 1.0},
+    "NAV_CONTROLLER_OUTPUT": {"nav_roll": math.pi / 180.0},
+    "SCALED_IMU": {"xacc": 9.80665e-3, "yacc": 9.80665e-3, "zacc": 9.80665e-3},
+    "SCALED_IMU2": {"xacc": 9.80665e-3, "yacc": 9.80665e-3, "zacc": 9.80665e-3},
+    "HIGHRES_IMU": {"xacc": 1.0, "yacc": 1.0, "zacc": 1.0},
+    "WIND": {"direction": 1.0, "speed": 1.0, "speed_z": 1.0},
+}
+
+
+class TlogError(ValueError):
+    """The file is not a readable tlog or holds no vehicle telemetry."""
+
+
+@dataclass
+class Series:
+    """One message type's samples: vehicle time ``t`` (s), tlog wall time ``wall`` (s), fields."""
+
+    t: np.ndarray
+    wall: np.ndarray
+    fields: dict[str, np.ndarray]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.fields[name]
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+@dataclass
+class FlightLog:
+    path: str
+    vehicle_sysid: int
+    t0_boot_s: float
+    series: dict[str, Series]
+    counts: dict[str, int] = field(default_factory=dict)
+    bad_bytes: int = 0
+
+    def has(self, name: str) -> bool:
+        return name in self.series and len(self.series[name]) > 0
+
+    def get(self, name: str) -> Series:
+        if not self.has(name):
+            raise TlogError(f"{self.path}: no {name} messages from the vehicle (sysid {self.vehicle_sysid})")
+        return self.series[name]
+
+
+def read_messages(path: str | Path) -> tuple[list, int]:
+    """Every decodable message of a tlog (with ``_timestamp``), and the bytes skipped as bad."""
+    os.environ.setdefault("MAVLINK20", "1")  # the v2 dialect module, which reads v1 packets too
+    from pymavlink import mavutil
+
+    path = str(path)
+    if not Path(path).is_file():
+        raise TlogError(f"{path}: no such file")
+    conn = mavutil.mavlink_connection(path, dialect="ardupilotmega", robust_parsing=True)
+    messages = []
+    bad = 0
+    try:
+        while True:
+            msg = conn.recv_msg()
+            if msg is None:
+                break
+            if msg.get_type() == "BAD_DATA":
+                bad += len(msg.get_msgbuf() or b"")
+                continue
+            messages.append(msg)
+    finally:
+        conn.close()
+    return messages, bad
+
+
+def find_vehicle(messages: list) -> int:
+    for m in messages:
+        if m.get_type() == "HEARTBEAT" and m.autopilot != MAV_AUTOPILOT_INVALID:
+            return m.get_srcSystem()
+    for m in messages:
+        if m.get_type() == "ATTITUDE":
+            return m.get_srcSystem()
+    raise TlogError("no vehicle telemetry: no autopilot HEARTBEAT and no ATTITUDE")
+
+
+def quaternion_roll(q: list[float]) -> float:
+    w, x, y, z = q
+    return math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+
+
+def read_tlog(path: str | Path) -> FlightLog:
+    messages, bad = read_messages(path)
+    if not messages:
+        raise TlogError(f"{path}: no MAVLink messages")
+    vehicle = find_vehicle(messages)
+    rows: dict[str, list[tuple[float, float, tuple[float, ...]]]] = {}
+    counts: dict[str, int] = {}
+    pending: list[tuple[str, float, tuple[float, ...]]] = []
+    t0_ms: float | None = None
+    last_ms: float | None = None
+
+    def add(kind: str, stamp_ms: float, wall: float, values: tuple[float, ...]) -> None:
+        samples = rows.setdefault(kind, [])
+        if samples and samples[-1][0] == stamp_ms:
+            return  # the same tick sent again
+        samples.append((stamp_ms, wall, values))
+
+    for m in messages:
+        kind = m.get_type()
+        counts[kind] = counts.get(kind, 0) + 1
+        if kind == "SET_ATTITUDE_TARGET":
+            if m.target_system in (vehicle, 0):
+                add(kind, float(m.time_boot_ms), m._timestamp, (quaternion_roll(m.q), float(m.type_mask)))
+            continue
+        if m.get_srcSystem() != vehicle or kind not in VEHICLE_FIELDS:
+            continue
+        scales = VEHICLE_FIELDS[kind]
+        values = tuple(float(getattr(m, name)) * s for name, s in scales.items())
+        stamp = getattr(m, "time_boot_ms", None)
+        if stamp is None:
+            pending.append((kind, m._timestamp, values))
+            continue
+        stamp = float(stamp)
+        if t0_ms is None:
+            t0_ms = stamp
+        last_ms = stamp
+        for p_kind, p_wall, p_values in pending:
+            add(p_kind, stamp, p_wall, p_values)
+        pending.clear()
+        add(kind, stamp, m._timestamp, values)
+    if t0_ms is None:
+        raise TlogError(f"{path}: no time-stamped telemetry from the vehicle (sysid {vehicle})")
+    for p_kind, p_wall, p_values in pending:
+        add(p_kind, last_ms, p_wall, p_values)
+
+    field_names = dict(VEHICLE_FIELDS, SET_ATTITUDE_TARGET={"roll": 1.0, "type_mask": 1.0})
+    series = {}
+    for kind, samples in rows.items():
+        arr = np.array([(s[0], s[1], *s[2]) for s in samples], dtype=float)
+        names = list(field_names[kind])
+        series[kind] = Series(t=(arr[:, 0] - t0_ms) / 1000.0, wall=arr[:, 1],
+                              fields={n: arr[:, 2 + i] for i, n in enumerate(names)})
+    return FlightLog(str(path), vehicle, t0_ms / 1000.0, series, counts, bad)
+
+
+# --- derived quantities, each from standard fields only -------------------------------
+
+def height(log: FlightLog) -> tuple[np.ndarray, np.ndarray]:
+    """Height above home (m) from GLOBAL_POSITION_INT.relative_alt: (t, z)."""
+    g = log.get("GLOBAL_POSITION_INT")
+    return g.t, g["relative_alt"]
+
+
+def airspeed(log: FlightLog) -> tuple[np.ndarray, np.ndarray]:
+    h = log.get("VFR_HUD")
+    return h.t, h["airspeed"]
+
+
+def energies(log: FlightLog, g: float = 9.8) -> dict[str, np.ndarray]:
+    """Specific PE = z, KE = V^2 / 2g, TE = PE + KE (m) on the height's time base."""
+    t, z = height(log)
+    tv, v = airspeed(log)
+    V = np.interp(t, tv, v)
+    ke = V * V / (2.0 * g)
+    return {"t": t, "z": z, "V": V, "PE": z, "KE": ke, "TE": z + ke}
+
+
+def position_enu(log: FlightLog) -> dict[str, np.ndarray]:
+    """East, North, Up (m): LOCAL_POSITION_NED when logged, else lat/lon from the first fix.
+
+    Up is always relative_alt (height above home), the quantity the energy uses.
+    """
+    t, up = height(log)
+    if log.has("LOCAL_POSITION_NED"):
+        lp = log.series["LOCAL_POSITION_NED"]
+        east, north = np.interp(t, lp.t, lp["y"]), np.interp(t, lp.t, lp["x"])
+        source = "LOCAL_POSITION_NED"
+    else:
+        gp = log.get("GLOBAL_POSITION_INT")
+        lat0, lon0 = math.radians(gp["lat"][0]), math.radians(gp["lon"][0])
+        north = (np.radians(gp["lat"]) - lat0) * EARTH_RADIUS_M
+        east = (np.radians(gp["lon"]) - lon0) * EARTH_RADIUS_M * math.cos(lat0)
+        source = "GLOBAL_POSITION_INT"
+    return {"t": t, "east": east, "north": north, "up": up, "source": source}
+
+
+def bank(log: FlightLog) -> dict[str, tuple[np.ndarray, np.ndarray] | None]:
+    """Flown bank (ATTITUDE.roll) and the commanded ones that were logged, rad."""
+    att = log.get("ATTITUDE")
+    out: dict[str, tuple[np.ndarray, np.ndarray] | None] = {"flown": (att.t, att["roll"])}
+    out["nav_roll"] = ((log.series["NAV_CONTROLLER_OUTPUT"].t, log.series["NAV_CONTROLLER_OUTPUT"]["nav_roll"])
+                       if log.has("NAV_CONTROLLER_OUTPUT") else None)
+    out["setpoint"] = ((log.series["SET_ATTITUDE_TARGET"].t, log.series["SET_ATTITUDE_TARGET"]["roll"])
+                       if log.has("SET_ATTITUDE_TARGET") else None)
+    return out
+
+
+def load_factor(log: FlightLog, g: float = 9.80665) -> tuple[np.ndarray, np.ndarray, str]:
+    """Load factor |specific force| / g: from a scaled IMU when logged, else from the ground
+    velocity of GLOBAL_POSITION_INT differentiated (central differences over 2 samples)."""
+    for kind in ("SCALED_IMU", "SCALED_IMU2", "HIGHRES_IMU"):
+        if log.has(kind):
+            s = log.series[kind]
+            return s.t, np.sqrt(s["xacc"] ** 2 + s["yacc"] ** 2 + s["zacc"] ** 2) / g, kind
+    gp = log.get("GLOBAL_POSITION_INT")
+    t = gp.t
+    if len(t) < 5:
+        return t, np.full(len(t), np.nan), "GLOBAL_POSITION_INT velocity"
+    vel = np.stack([gp["vx"], gp["vy"], gp["vz"]], axis=1)
+    span = 2
+    dt = (t[2 * span:] - t[:-2 * span])[:, None]
+    accel = np.full_like(vel, np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        accel[span:-span] = (vel[2 * span:] - vel[:-2 * span]) / dt
+    specific_force = accel - np.array([0.0, 0.0, g])  # NED: gravity is +down
+    return t, np.linalg.norm(specific_force, axis=1) / g, "GLOBAL_POSITION_INT velocity"

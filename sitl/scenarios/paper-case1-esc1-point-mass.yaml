@@ -1,0 +1,21 @@
+# Paper case 1 flown by esc1 on the point-mass plant, over MAVLink in lockstep.
+# Wind and initial state come from sitl/paper/cases/case1.yaml, the controller from the
+# companion preset case1-esc1: nothing is copied here.
+description: paper case 1, ESC1, point-mass plant, one cycle
+case: 1
+plant: point-mass
+companion:
+  preset: case1-esc1
+  config:
+    envelope:          # wide open, as the paper flies (its ESC has no constraints)
+      bank_limit_deg: 180.0
+      altitude_floor: {enabled: false}
+      min_airspeed: {enabled: false}
+duration_s: 10.0     # one cycle (sitl/paper/cases/conventions.yaml, cycle_s)
+link_rate_hz: 50.0
+criteria:
+  not_ditched: true
+  max_abs_energy_drift: 0.10   # |e_end - e0| / e0 over the flight
+  max_load_factor: 5.0
+  max_missed_frames: 0         # a timed-out lockstep frame changes the flight
+expect: pass           # measured (docs/run.md, 'Shipped scenarios')

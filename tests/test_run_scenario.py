@@ -1,0 +1,94 @@
+"""Scenario files: every shipped one loads; bad keys are named; the CLI exits 2 on them."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import yaml
+
+from companion.schema import ConfigError
+from sitl.paper.cases import load_case
+from sitl.run.orchestrate import bridge_config, companion_config
+from sitl.run.scenario import load_scenario, parse_scenario, shipped_names
+
+PAPER = [f"paper-case{n}-{c}-{p}" for n in range(1, 6) for c in ("esc1", "esc2") for p in ("jsbsim", "point-mass")]
+
+MINIMAL = {"plant": "point-mass", "wind": "logistic", "duration_s": 2.0,
+           "initial": {"x": 0.0, "y": 0.0, "z": 10.0, "V": 14.0, "gamma": 0.0, "psi": 0.0},
+           "companion": {"preset": "case1-esc2"}}
+
+
+def test_shipped_names_are_the_twenty_paper_scenarios_and_default():
+    assert sorted(shipped_names()) == sorted(PAPER + ["default"])
+
+
+@pytest.mark.parametrize("name", PAPER)
+def test_paper_scenario_takes_wind_and_state_from_its_case(name):
+    s = load_scenario(name)
+    case = load_case(s.case)
+    assert s.initial == case.initial
+    assert s.wind_name == case.wind_name and s.wind_params == dataclasses.asdict(case.wind)
+    controller = name.split("-")[2]
+    assert s.companion_preset == f"case{s.case}-{controller}"
+    assert s.plant == name.split("-", 3)[3]
+    assert s.expect in ("pass", "fail")
+
+
+def test_default_is_jsbsim_logistic_esc2():
+    s = load_scenario("default")
+    assert (s.plant, s.wind_name) == ("jsbsim", "logistic")
+    assert s.companion_preset.endswith("esc2")
+
+
+def test_a_path_works_like_a_name(tmp_path):
+    path = tmp_path / "mine.yaml"
+    path.write_text(yaml.safe_dump(MINIMAL))
+    s = load_scenario(str(path))
+    assert s.name == "mine" and s.initial.z == 10.0 and s.wind_params["W0"] == 7.8
+
+
+def test_initial_keys_override_the_case():
+    s = parse_scenario(dict(MINIMAL, case=4, wind=None, initial={"z": 20.0}), "x", "<test>")
+    assert s.initial.z == 20.0 and s.initial.V == load_case(4).initial.V and s.wind_name == "log"
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"plant": "glider"}, "plant"),
+    ({"duration_s": -1.0}, "duration_s"),
+    ({"surprise": 1}, "surprise"),
+    ({"criteria": {"max_abs_energy_drift": "small"}}, "criteria.max_abs_energy_drift"),
+    ({"criteria": {"max_g": 3}}, "criteria.max_g"),
+    ({"initial": {"x": 0.0, "y": 0.0, "z": 10.0, "V": 14.0, "gamma": 0.0}}, "initial.psi"),
+    ({"wind_params": {"W0": 7.8, "bogus": 1.0}}, "wind_params"),
+    ({"companion": {"preset": "case9-esc2"}}, "companion.preset"),
+    ({"companion": {"preset": "case1-esc2", "config": {"envelope": {"bank_limit_deg": 500.0}}}},
+     "companion.config.envelope.bank_limit_deg"),
+    ({"bridge": {"plant": {"CL": 9.0}}}, "bridge.plant.CL"),
+    ({"expect": "maybe"}, "expect"),
+])
+def test_bad_scenario_names_the_key(change, key):
+    with pytest.raises(ConfigError) as err:
+        parse_scenario(dict(MINIMAL, **change), "bad", "bad.yaml")
+    assert err.value.key == key
+    assert str(err.value).startswith("bad.yaml: " + key)
+
+
+def test_cli_exits_2_naming_the_key(tmp_path, run_cli):
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(dict(MINIMAL, criteria={"min_altitude_m": "low"})))
+    proc = run_cli("sitl", "run", path, "--out", tmp_path / "out")
+    assert proc.returncode == 2
+    assert "criteria.min_altitude_m" in proc.stderr
+    unknown = run_cli("sitl", "run", "no-such-scenario", "--out", tmp_path / "out")
+    assert unknown.returncode == 2 and "no-such-scenario" in unknown.stderr
+
+
+def test_process_configs_carry_the_scenario():
+    s = load_scenario("paper-case2-esc1-point-mass")
+    b = bridge_config(s)
+    assert b["initial"]["gamma"] == s.initial.gamma and b["wind"] == {"log": s.wind_params}
+    assert b["telemetry"]["tick_rate_hz"] == 50.0
+    c = companion_config(s)
+    assert c["preset"] == "case2-esc1" and c["envelope"]["bank_limit_deg"] == 180.0
+    assert c["telemetry"]["rate_hz"] == 50.0
