@@ -14,13 +14,16 @@ import numpy as np
 
 from companion.objective import G
 
-# Mass used to turn specific energies (m) into energies (J) on the plots: the paper's bird.
-ALBATROSS_MASS_KG = 8.5
+FIGURE_FILES = ("energy.png", "trajectory_3d.png", "z_V_phi.png")
 
 
 @dataclass
 class Series:
-    """One flight in SI units and the paper's ENU frame; ``phi_flown`` optional."""
+    """One flight in SI units and the paper's ENU frame; ``phi_flown`` optional.
+
+    ``bank_label`` says which sign the bank arrays carry (the paper's phi offline, the
+    MAVLink roll for a tlog).
+    """
 
     label: str
     t: np.ndarray
@@ -30,6 +33,7 @@ class Series:
     V: np.ndarray
     phi: np.ndarray  # commanded bank, rad
     phi_flown: np.ndarray | None = None
+    bank_label: str = "bank phi (deg, paper sign)"
 
     @classmethod
     def from_states(cls, label: str, t: np.ndarray, states: np.ndarray, phi: np.ndarray) -> "Series":
@@ -45,19 +49,22 @@ def _pyplot():
     return plt
 
 
-def energy_figure(series: list[Series], path: Path, title: str = "", mass: float = ALBATROSS_MASS_KG) -> Path:
-    """Potential, kinetic and total energy (kJ) against time, one column per energy."""
+def energy_figure(series: list[Series], path: Path, title: str = "") -> Path:
+    """Potential, kinetic and total energy per unit weight (m) against time.
+
+    Specific energies (PE = z, KE = V^2/2g, TE = e) need no mass, so a tlog of any
+    aircraft plots the same way; multiply by m g for joules.
+    """
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), sharex=True)
     for s in series:
-        pe = mass * G * s.z / 1e3
-        ke = 0.5 * mass * s.V**2 / 1e3
-        for ax, values in zip(axes, (pe, ke, pe + ke)):
+        ke = s.V**2 / (2 * G)
+        for ax, values in zip(axes, (s.z, ke, s.z + ke)):
             ax.plot(s.t, values, label=s.label)
-    for ax, name in zip(axes, ("potential energy PE", "kinetic energy KE", "total energy TE")):
+    for ax, name in zip(axes, ("potential energy PE = z", "kinetic energy KE = V²/2g", "total energy TE = e")):
         ax.set_title(name)
         ax.set_xlabel("t (s)")
-        ax.set_ylabel("kJ")
+        ax.set_ylabel("specific energy (m)")
         ax.grid(alpha=0.3)
     axes[-1].legend()
     if title:
@@ -73,12 +80,14 @@ def trajectory_figure(series: list[Series], path: Path, title: str = "") -> Path
     ax = fig.add_subplot(projection="3d")
     for s in series:
         line, = ax.plot(s.x, s.y, s.z, label=s.label)
+        ax.plot(s.x, s.y, np.zeros_like(s.z), color=line.get_color(), alpha=0.25, linewidth=0.8)
         ax.scatter([s.x[0]], [s.y[0]], [s.z[0]], color=line.get_color(), marker="o")
     ax.set_xlabel("x East (m)")
     ax.set_ylabel("y North (m)")
     ax.set_zlabel("z (m)")
     ax.legend()
-    ax.set_title(title or "trajectory (o: start; wind from North)")
+    ax.set_title((f"{title}: " if title else "") + "trajectory (o: start, faint: ground track; wind from North)",
+                 fontsize=9)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -93,7 +102,7 @@ def states_figure(series: list[Series], path: Path, title: str = "") -> Path:
         axes[2].plot(s.t, np.degrees(s.phi), color=line.get_color(), label=f"{s.label} commanded")
         if s.phi_flown is not None:
             axes[2].plot(s.t, np.degrees(s.phi_flown), "--", color=line.get_color(), label=f"{s.label} flown")
-    for ax, name in zip(axes, ("z (m)", "V (m/s)", "bank phi (deg)")):
+    for ax, name in zip(axes, ("z (m)", "V (m/s)", series[0].bank_label if series else "bank (deg)")):
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
     axes[0].legend()
@@ -108,10 +117,11 @@ def states_figure(series: list[Series], path: Path, title: str = "") -> Path:
 
 def all_figures(series: list[Series], out: Path, prefix: str = "", title: str = "") -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
+    energy, trajectory, states = (out / f"{prefix}{name}" for name in FIGURE_FILES)
     return [
-        energy_figure(series, out / f"{prefix}energy.png", title),
-        trajectory_figure(series, out / f"{prefix}trajectory_3d.png", title),
-        states_figure(series, out / f"{prefix}z_V_phi.png", title),
+        energy_figure(series, energy, title),
+        trajectory_figure(series, trajectory, title),
+        states_figure(series, states, title),
     ]
 
 
