@@ -1,8 +1,10 @@
 """Discrete-time linear filters built from continuous transfer functions.
 
-A ``DiscreteLTI`` is the state-space realisation of num(s)/den(s), discretised once with
-scipy (Tustin by default, so filter poles and the integrator keep their continuous
-character at any step), then stepped one sample at a time. It can hold N systems of the
+A ``DiscreteLTI`` is the controllable-canonical realisation of num(s)/den(s), discretised
+once by Tustin's bilinear transform (so filter poles and the integrator keep their
+continuous character at any step), then stepped one sample at a time. The two
+transforms are a few lines of numpy here (scipy's tf2ss and cont2discrete give the same
+matrices, a test checks it) so the companion starts without importing scipy. It can hold N systems of the
 same order at once, one per run, so a batch of simulations steps every filter in a
 single vectorised operation.
 """
@@ -12,7 +14,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import signal
 
 TransferFunction = tuple[Sequence[float], Sequence[float]]
 
@@ -20,8 +21,7 @@ TransferFunction = tuple[Sequence[float], Sequence[float]]
 class DiscreteLTI:
     """N single-input single-output systems x' = A x + B u, y = C x + D u at step dt."""
 
-    def __init__(self, systems: Sequence[TransferFunction], dt: float,
-                 method: str = "bilinear") -> None:
+    def __init__(self, systems: Sequence[TransferFunction], dt: float) -> None:
         if not dt > 0:
             raise ValueError(f"dt must be > 0, got {dt}")
         if not systems:
@@ -32,9 +32,7 @@ class DiscreteLTI:
             den = np.atleast_1d(np.asarray(den, dtype=float))
             if len(num) > len(den):
                 raise ValueError(f"transfer function {num.tolist()}/{den.tolist()} is improper")
-            A, B, C, D = signal.tf2ss(num, den)
-            Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, D), dt, method=method)
-            mats.append((Ad, Bd[:, 0], Cd[0, :], Dd[0, 0]))
+            mats.append(bilinear(*state_space(num, den), dt))
         orders = {m[0].shape[0] for m in mats}
         if len(orders) != 1:
             raise ValueError(f"all systems of one DiscreteLTI must share an order, got {sorted(orders)}")
@@ -46,10 +44,9 @@ class DiscreteLTI:
         self.x = np.zeros_like(self.B)
 
     @classmethod
-    def from_tf(cls, num: Sequence[float], den: Sequence[float], dt: float,
-                method: str = "bilinear") -> "DiscreteLTI":
+    def from_tf(cls, num: Sequence[float], den: Sequence[float], dt: float) -> "DiscreteLTI":
         """One system num(s)/den(s), coefficients in descending powers of s."""
-        return cls([(num, den)], dt, method)
+        return cls([(num, den)], dt)
 
     @property
     def count(self) -> int:
@@ -82,3 +79,35 @@ class DiscreteLTI:
         return np.array([C @ np.linalg.solve(eye - A, B) + D
                          for A, B, C, D in zip(self.A, self.B, self.C, self.D)])
 
+
+
+def state_space(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Controllable canonical form (A, B, C, D) of a proper num(s)/den(s), as scipy's tf2ss."""
+    num = np.trim_zeros(np.asarray(num, dtype=float), "f")
+    den = np.trim_zeros(np.asarray(den, dtype=float), "f")
+    if den.size == 0 or den[0] == 0:
+        raise ValueError("transfer function denominator is zero")
+    num, den = num / den[0], den / den[0]
+    n = den.size - 1
+    num = np.concatenate([np.zeros(n + 1 - num.size), num]) if num.size else np.zeros(n + 1)
+    D = float(num[0])
+    if n == 0:
+        return np.zeros((0, 0)), np.zeros(0), np.zeros(0), D
+    A = np.zeros((n, n))
+    A[0, :] = -den[1:]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros(n)
+    B[0] = 1.0
+    C = num[1:] - D * den[1:]
+    return A, B, C, D
+
+
+def bilinear(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: float,
+             dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Tustin discretisation of (A, B, C, D) at step dt, as scipy's cont2discrete 'bilinear'."""
+    n = A.shape[0]
+    left = np.eye(n) - 0.5 * dt * A
+    Ad = np.linalg.solve(left, np.eye(n) + 0.5 * dt * A)
+    Bd = np.linalg.solve(left, dt * B)
+    Cd = np.linalg.solve(left.T, C)
+    return Ad, Bd, Cd, D + 0.5 * float(C @ Bd)

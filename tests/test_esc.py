@@ -129,3 +129,19 @@ def test_hold_sets_phi_hat():
 def test_mismatched_batch_sizes_are_rejected():
     with pytest.raises(ValueError, match="disagree"):
         ClassicESC(a=[0.1, 0.2], omega=[1, 2, 3], b=1, phase=0, k=1, h=1, dt=0.01)
+
+
+@pytest.mark.parametrize("num, den", [([1.0, 0.0], [1.0, 0.4]), ([1.0, 0.0, 2.25], list(np.poly([-0.1, -8.8, -8.1]))),
+                                      ([1.5, -0.3], [1.0, 0.0, 67.24]), ([2.0], [1.0, 0.0]), ([50.0, -200.0], [1.0, -0.01])])
+def test_numpy_tustin_equals_scipy(num, den):
+    from scipy import signal
+
+    from companion.lti import bilinear, state_space
+
+    A, B, C, D = signal.tf2ss(num, den)
+    Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, D), 0.02, method="bilinear")
+    ours = bilinear(*state_space(np.array(num), np.array(den)), 0.02)
+    assert np.allclose(ours[0], Ad, rtol=1e-12, atol=1e-14)
+    assert np.allclose(ours[1], Bd[:, 0], rtol=1e-12, atol=1e-14)
+    assert np.allclose(ours[2], Cd[0], rtol=1e-12, atol=1e-14)
+    assert ours[3] == pytest.approx(Dd[0, 0], rel=1e-12, abs=1e-14)
