@@ -1,7 +1,13 @@
 # The scenario `make demo` flies: the JSBSim albatross glider in the paper's logistic
 # shear, flown by ESC2 with the case-1 set-up, for one minute of simulated time.
-description: JSBSim glider, logistic wind, ESC2 (case 1 set-up), 60 s
+# Start: case 1's position and heading, but in level flight at 12 m, 14 m/s. The paper's
+# case-1 state (a 40 deg dive from 10 m) makes the 6-DOF glider stall at the top of its
+# first zoom and ditch at 5.4 s whatever the ESC does (docs/jsbsim.md); from this level
+# start the JSBSim glider and the point mass fly the same flight (both ditch at 26.4 s).
+# This was the only alternative start tried; nothing else differs from the paper's set-up.
+description: JSBSim glider, logistic wind, ESC2 (case 1 set-up), level start, 60 s
 case: 1
+initial: {z: 12.0, V: 14.0, gamma: 0.0}
 plant: jsbsim
 companion:
   preset: case1-esc2
