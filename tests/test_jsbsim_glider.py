@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import xml.etree.ElementTree as ET
 
@@ -9,7 +10,8 @@ import numpy as np
 import pytest
 
 from jsbsim_models.root import ROOT, aircraft_file
-from sitl.plants.base import InitialState
+from sitl.autopilot import AirframeMeasurements, InnerLoopConfig, InnerLoops
+from sitl.plants.base import InitialState, VehicleState
 from sitl.plants.jsbsim_glider import FT, PSF, JSBSimGlider
 from sitl.plants.point_mass import GliderParams
 from sitl.wind import CalmAir, LogisticWind, LogarithmicWind
@@ -180,4 +182,20 @@ def test_bad_inputs_are_named():
     g = JSBSimGlider(CalmAir(), glide())
     with pytest.raises(ValueError, match="bank command"):
         g.step(float("nan"))
+    g.close()
+
+
+def test_inner_loops_see_the_reported_state():
+    """The plant's float path through the loops equals InnerLoops.step on the state it reports."""
+    g = JSBSimGlider(LogisticWind(), InitialState(0, 0, 8.0, 14.0, -0.05, 1.0))
+    twin = InnerLoops(InnerLoopConfig.from_options(1.5), g.dt)
+    for _ in range(int(1.5 / g.dt)):
+        s = g.state()
+        command = 0.6 * math.sin(3 * g.t)
+        expected = twin.step(command, AirframeMeasurements(
+            roll=s.roll, pitch=s.pitch, p=s.p, q=s.q, r=s.r, alpha=s.alpha, beta=g.sideslip,
+            airspeed=s.V, CL=s.CL, load_factor=s.load_factor))
+        g.step(command)
+        assert g.loops.last == expected  # bitwise: same arithmetic on the same numbers
+    assert twin.cl_hold.alpha_command == g.loops.cl_hold.alpha_command
     g.close()

@@ -6,6 +6,10 @@ step the wind is set from the aircraft's current height with the ``sitl.wind`` p
 air-relative aerodynamics; the vehicle's inner loops (``sitl.autopilot``) then fly the
 surfaces towards the bank command while holding CL. Reaching the sea (z <= 0) ends the
 run: the plant freezes at its last state above the sea and never reports NaN.
+
+``step`` runs at the physics rate (150 Hz under the bridge), so it touches JSBSim only
+through property nodes bound once, hands the loops plain floats, and builds the
+``VehicleState`` only when ``state()`` asks for it.
 """
 
 from __future__ import annotations
@@ -13,9 +17,9 @@ from __future__ import annotations
 import math
 
 from jsbsim_models.root import ALBATROSS, ROOT, aircraft_file
-from sitl.autopilot import AirframeMeasurements, InnerLoopConfig, InnerLoops
+from sitl.autopilot import InnerLoopConfig, InnerLoops
 from sitl.plants.base import InitialState, VehicleState
-from sitl.plants.point_mass import GliderParams
+from sitl.plants.point_mass import SCALAR_OPS, GliderParams
 from sitl.wind import WindProfile
 
 FT = 0.3048  # m per ft
@@ -30,10 +34,7 @@ _WGS84_E2 = 6.69437999014e-3
 
 def _scalar_math_wind(wind: WindProfile):
     """W(z) as a float function (the profiles take an array namespace; math is fastest)."""
-    import types
-
-    ops = types.SimpleNamespace(exp=math.exp, log=math.log, fabs=math.fabs, fmax=max)
-    return lambda z: float(wind.speed(z, xp=ops))
+    return lambda z: float(wind.speed(z, xp=SCALAR_OPS))
 
 
 class JSBSimGlider:
@@ -76,6 +77,12 @@ class JSBSimGlider:
         self.fdm = fdm
         self._lat0 = math.radians(latitude_deg)
         self._lon0 = math.radians(longitude_deg)
+        # WGS84 radii of curvature at the origin's latitude (metres per radian at sea level)
+        s = math.sin(self._lat0)
+        w = math.sqrt(1 - _WGS84_E2 * s * s)
+        self._meridian_radius = _WGS84_A * (1 - _WGS84_E2) / w ** 3
+        self._normal_radius = _WGS84_A / w
+        self._cos_lat0 = math.cos(self._lat0)
         self._set_initial_condition(initial)
         if not fdm.run_ic():
             raise RuntimeError("JSBSim run_ic failed for the albatross initial condition")
@@ -138,9 +145,9 @@ class JSBSimGlider:
         self.fdm["atmosphere/wind-down-fps"] = 0.0
 
     def _bind_nodes(self) -> None:
+        """Property nodes looked up once: the step reads and writes them without string lookups."""
         pm = self.fdm.get_property_manager()
         names = {
-            "time": "simulation/sim-time-sec",
             "h": "position/h-sl-ft",
             "lat": "position/lat-geod-rad",
             "lon": "position/long-gc-rad",
@@ -162,8 +169,21 @@ class JSBSimGlider:
             if node is None:
                 raise RuntimeError(f"JSBSim property {name!r} missing from the albatross model")
             self._n[key] = node
-        self._getters = [self._n[k].get_double_value for k in (
-            "time", "h", "lat", "lon", "phi", "theta", "psi", "p", "q", "r", "vn", "ve", "vd", "CL", "qbar")]
+        h, lat, lon, phi, theta, psi, p, q, r, vn, ve, vd, CL, qbar = (self._n[k].get_double_value for k in (
+            "h", "lat", "lon", "phi", "theta", "psi", "p", "q", "r", "vn", "ve", "vd", "CL", "qbar"))
+
+        def read() -> tuple[float, ...]:
+            """The JSBSim state this plant reports, in the order ``_unpack`` takes it."""
+            return (h(), lat(), lon(), phi(), theta(), psi(), p(), q(), r(), vn(), ve(), vd(), CL(), qbar())
+
+        self._read = read
+        self._set_wind_north = self._n["wind_n"].set_double_value
+        self._set_alphadot = self._n["alphadot"].set_double_value
+        self._set_aileron = self._n["aileron"].set_double_value
+        self._set_elevator = self._n["elevator"].set_double_value
+        self._set_rudder = self._n["rudder"].set_double_value
+        self._run = self.fdm.run
+        self._update_loops = self.loops.update
 
     # ---- the Plant protocol ------------------------------------------------------------
     @property
@@ -189,25 +209,25 @@ class JSBSimGlider:
             return
         if self.fdm is None:
             raise RuntimeError("JSBSimGlider.step() after close()")
-        n = self._n
-        n["wind_n"].set_double_value(-self._W(self._z) / FT)
-        if self._previous_alpha is None:
-            n["alphadot"].set_double_value(self._alphadot_jsbsim0)
-        else:
-            n["alphadot"].set_double_value((self._alpha - self._previous_alpha) / self.dt)
-        self._previous_alpha = self._alpha
-        surfaces = self.loops.step(bank_command, self._measurements())
-        n["aileron"].set_double_value(surfaces.aileron)
-        n["elevator"].set_double_value(surfaces.elevator)
-        n["rudder"].set_double_value(surfaces.rudder)
+        self._set_wind_north(self._wind_north / FT)  # -W(z) at the current height, from _unpack
+        alpha, previous_alpha = self._alpha, self._previous_alpha
+        self._set_alphadot(self._alphadot_jsbsim0 if previous_alpha is None
+                           else (alpha - previous_alpha) / self.dt)
+        self._previous_alpha = alpha
+        aileron, elevator, rudder = self._update_loops(
+            bank_command, self._phi, self._theta, self._p, self._q, self._r, alpha, self._beta, self._V,
+            self._CL, self._nz)
+        self._set_aileron(aileron)
+        self._set_elevator(elevator)
+        self._set_rudder(rudder)
         previous = self._raw
-        self.fdm.run()
-        raw = [get() for get in self._getters]
+        self._run()
+        raw = self._read()
         self._steps += 1
         t = self._steps * self.dt
         if not math.isfinite(sum(raw)):  # any NaN or inf poisons the sum
             self._end(t, "non-finite JSBSim state", previous)
-        elif raw[1] <= 0.0:
+        elif raw[0] <= 0.0:
             self._end(t, "touched the sea (z <= 0)", previous)
         else:
             self._raw = raw
@@ -223,9 +243,12 @@ class JSBSimGlider:
     def close(self) -> None:
         self.fdm = None
         self._n = {}
+        self._read = self._run = None
+        self._set_wind_north = self._set_alphadot = self._set_aileron = None
+        self._set_elevator = self._set_rudder = None
 
     # ---- internals ---------------------------------------------------------------------
-    def _end(self, t: float, reason: str, previous: list[float]) -> None:
+    def _end(self, t: float, reason: str, previous: tuple[float, ...]) -> None:
         """Ditch: freeze at the last state above the sea (never a NaN or negative z)."""
         self._ditch_time = t
         self.ditch_reason = reason
@@ -235,49 +258,42 @@ class JSBSimGlider:
         self._t = t  # the clock stops at the ditch
 
     def _sample(self) -> None:
-        self._raw = [get() for get in self._getters]
+        self._raw = self._read()
         self._unpack(self._raw)
 
-    def _unpack(self, raw: list[float]) -> None:
-        (_, h_ft, self._lat, self._lon, self._phi, self._theta, self._psi, self._p, self._q,
-         self._r, vn, ve, vd, self._CL, qbar_psf) = raw
+    def _unpack(self, raw: tuple[float, ...]) -> None:
+        """JSBSim's state (ft, ft/s, rad) to SI, plus the air-relative V, alpha, beta and the wind."""
+        h_ft, self._lat, self._lon, phi, theta, psi, self._p, self._q, self._r, vn, ve, vd, CL, qbar_psf = raw
+        self._phi, self._theta, self._psi, self._CL = phi, theta, psi, CL
         # L / (m g) from JSBSim's own lift coefficient and dynamic pressure (the paper's g)
-        self._nz = self._CL * qbar_psf * PSF * self._lift_per_pascal
-        self._z = h_ft * FT
-        self._vn, self._ve, self._vd = vn * FT, ve * FT, vd * FT
-        self._wind_north = -self._W(self._z) if self._z > 0 else -self._W(0.0)
+        self._nz = CL * qbar_psf * PSF * self._lift_per_pascal
+        self._z = z = h_ft * FT
+        self._vn, self._ve, self._vd = vn, ve, vd = vn * FT, ve * FT, vd * FT
+        self._wind_north = wind_north = -self._W(z) if z > 0 else -self._W(0.0)
         # air-relative velocity, NED, then in body axes for alpha/beta
-        an, ae, ad = self._vn - self._wind_north, self._ve, self._vd
-        self._V = math.sqrt(an * an + ae * ae + ad * ad)
+        an, ae, ad = vn - wind_north, ve, vd
+        self._V = V = math.sqrt(an * an + ae * ae + ad * ad)
         self._air_ned = (an, ae, ad)
-        sph, cph = math.sin(self._phi), math.cos(self._phi)
-        sth, cth = math.sin(self._theta), math.cos(self._theta)
-        sps, cps = math.sin(self._psi), math.cos(self._psi)
+        sph, cph = math.sin(phi), math.cos(phi)
+        sth, cth = math.sin(theta), math.cos(theta)
+        sps, cps = math.sin(psi), math.cos(psi)
         u = cth * cps * an + cth * sps * ae - sth * ad
         v = (sph * sth * cps - cph * sps) * an + (sph * sth * sps + cph * cps) * ae + sph * cth * ad
         w = (cph * sth * cps + sph * sps) * an + (cph * sth * sps - sph * cps) * ae + cph * cth * ad
         self._alpha = math.atan2(w, u)
-        self._beta = math.asin(max(-1.0, min(1.0, v / self._V))) if self._V > 0 else 0.0
-
-    def _measurements(self) -> AirframeMeasurements:
-        return AirframeMeasurements(roll=self._phi, pitch=self._theta, p=self._p, q=self._q, r=self._r,
-                                    alpha=self._alpha, beta=self._beta, airspeed=self._V, CL=self._CL,
-                                    load_factor=self._nz)
+        self._beta = math.asin(max(-1.0, min(1.0, v / V))) if V > 0 else 0.0
 
     def _position_xy(self) -> tuple[float, float]:
-        s = math.sin(self._lat0)
-        w = math.sqrt(1 - _WGS84_E2 * s * s)
-        north_radius = _WGS84_A * (1 - _WGS84_E2) / w ** 3 + self._z
-        east_radius = (_WGS84_A / w + self._z) * math.cos(self._lat0)
+        north_radius = self._meridian_radius + self._z
+        east_radius = (self._normal_radius + self._z) * self._cos_lat0
         return (self.initial.x + (self._lon - self._lon0) * east_radius,
                 self.initial.y + (self._lat - self._lat0) * north_radius)
 
     def _make_state(self) -> VehicleState:
         an, ae, ad = self._air_ned
         x, y = self._position_xy()
-        V = self._V
         return VehicleState(
-            t=self._t, x=x, y=y, z=self._z, V=V,
+            t=self._t, x=x, y=y, z=self._z, V=self._V,
             gamma=math.atan2(-ad, math.hypot(an, ae)), psi=math.atan2(an, ae),
             roll=self._phi, pitch=self._theta, yaw=self._psi % (2 * math.pi),
             p=self._p, q=self._q, r=self._r,
