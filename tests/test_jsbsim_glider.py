@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import xml.etree.ElementTree as ET
 
@@ -11,7 +10,7 @@ import pytest
 
 from jsbsim_models.root import ROOT, aircraft_file
 from sitl.autopilot import AirframeMeasurements, InnerLoopConfig, InnerLoops
-from sitl.plants.base import InitialState, VehicleState
+from sitl.plants.base import InitialState
 from sitl.plants.jsbsim_glider import FT, PSF, JSBSimGlider
 from sitl.plants.point_mass import GliderParams
 from sitl.wind import CalmAir, LogisticWind, LogarithmicWind

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from companion.objective import G
-from sitl.plants.point_mass import GliderParams, PointMassPlant, derivatives, forces, specific_energy
+from sitl.plants.point_mass import GliderParams, PointMassPlant, derivatives, forces
 from sitl.wind import CalmAir, LogisticWind
 
 P = GliderParams()

@@ -164,7 +164,7 @@ class Collocation:
     def set_guess(self, state_of_tau: Callable[[np.ndarray], np.ndarray],
                   control_of_tau: Callable[[np.ndarray], np.ndarray], params: Sequence[float]) -> None:
         """Initial guess from functions of tau in [0, 1] returning (n_x, M) and (n_u, M)."""
-        N, d = self.n_intervals, self.degree
+        N = self.n_intervals
         tb = np.arange(N + 1) / N
         tc = ((np.arange(N)[:, None] + self.c[None, :-1]) / N).ravel()
         tu = (np.arange(N) + 0.5) / N
