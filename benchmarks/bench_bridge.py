@@ -25,6 +25,7 @@ TICK_HZ = 50
 SIM_SECONDS = 120.0
 # Level flight high above the sea, so the flight lasts the whole benchmark.
 START = {"x": 0.0, "y": 0.0, "z": 200.0, "V": 12.0, "gamma": 0.0, "psi": 0.0}
+SPIN_S = 0.001  # lockstep.spin_s of the opt-in busy-poll lines
 COMPANION_STREAMS = (30, 74, 33, 168, 62)  # ATTITUDE, VFR_HUD, GLOBAL_POSITION_INT, WIND, NAV_CONTROLLER_OUTPUT
 
 
@@ -82,7 +83,7 @@ def attitude_stamps(datagram: bytes) -> list[int]:
 class MinimalResponder:
     """Answers ATTITUDE without decoding the rest of the frame (the companion-like one decodes all)."""
 
-    def __init__(self, full: "Responder") -> None:
+    def __init__(self, full) -> None:  # full: a sitl.bridge.responder.Responder
         self.full = full
         self.port = full.conn.port
 
@@ -98,8 +99,12 @@ class MinimalResponder:
                 full.setpoint(stamp, full.bank_schedule(stamp / 1000.0))
 
 
-def bridge_lockstep(sim_seconds: float = SIM_SECONDS, minimal: bool = False) -> dict[str, str]:
-    """Fly the bridge in lockstep against the responder; return its summary's fields."""
+def bridge_lockstep(sim_seconds: float = SIM_SECONDS, minimal: bool = False,
+                    lockstep: dict | None = None) -> dict[str, str]:
+    """Fly the bridge in lockstep against the responder; return its summary's fields.
+
+    ``lockstep``: keys of the bridge config's ``lockstep`` section (e.g. ``spin_s``).
+    """
     from sitl.bridge.responder import Responder
     from sitl.run.orchestrate import free_udp_port
 
@@ -110,7 +115,7 @@ def bridge_lockstep(sim_seconds: float = SIM_SECONDS, minimal: bool = False) -> 
         config = Path(tmp) / "bench.yaml"
         config.write_text(yaml.safe_dump({
             "initial": START, "telemetry": {"tick_rate_hz": TICK_HZ},
-            "plant": {"jsbsim": {"physics_rate_hz": PHYSICS_HZ}}}))
+            "plant": {"jsbsim": {"physics_rate_hz": PHYSICS_HZ}}, "lockstep": dict(lockstep or {})}))
         proc = subprocess.Popen([sys.executable, "-m", "sitl", "bridge", "--plant", "jsbsim", "--lockstep",
                                  "--duration", f"{sim_seconds:g}", "--connect", f"udpout:127.0.0.1:{port}",
                                  "--config", str(config), "--log-level", "WARNING"],
@@ -153,6 +158,10 @@ def main() -> list[str]:
     bridge_rtf = float(s["rate"].removesuffix("x_realtime"))
     m = bridge_lockstep(minimal=True)
     minimal_rtf = float(m["rate"].removesuffix("x_realtime"))
+    spin = {"spin_s": SPIN_S}
+    sc = bridge_lockstep(lockstep=spin)
+    sm = bridge_lockstep(minimal=True, lockstep=spin)
+    spin_rtf = max(float(sc["rate"].removesuffix("x_realtime")), float(sm["rate"].removesuffix("x_realtime")))
     return [
         f"raw JSBSim ({raw_source}): {raw_steps:,.0f} steps/s = {raw_rtf:.0f}x real time at {PHYSICS_HZ} Hz",
         f"JSBSimGlider.step (JSBSim + wind + inner loops): {plant_steps:,.0f} steps/s = "
@@ -164,8 +173,12 @@ def main() -> list[str]:
         f"client answered instantly",
         f"  same with a minimal responder (reads only ATTITUDE's stamp): {minimal_rtf:.1f}x real time "
         f"(missed frames {m['missed_lockstep_frames']}, setpoints {m['setpoints']})",
+        f"  with lockstep.spin_s = {SPIN_S:g} (busy-poll before select; opt-in): companion-like responder "
+        f"{sc['rate'].removesuffix('x_realtime')}x, minimal responder {sm['rate'].removesuffix('x_realtime')}x "
+        f"(bridge CPU {sm['cpu']}; missed frames {sc['missed_lockstep_frames']}, {sm['missed_lockstep_frames']})",
         f"ratio bridge / raw JSBSim: {bridge_rtf / raw_rtf:.3f} (minimal responder {minimal_rtf / raw_rtf:.3f}); "
-        f"goal >= 100x real time: {'met' if max(bridge_rtf, minimal_rtf) >= 100 else 'NOT met'}",
+        f"goal >= 100x real time: {'met' if max(bridge_rtf, minimal_rtf) >= 100 else 'NOT met'} "
+        f"(with spin: {'met' if spin_rtf >= 100 else 'NOT met'})",
     ]
 
 

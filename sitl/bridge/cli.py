@@ -94,6 +94,8 @@ def build(plant_name: str, wind_name: str, connect: str, lockstep: bool, duratio
         raise ConfigError("--connect", f"cannot open {connect!r}: {err}") from None
     pacing = Pacing(steps_per_tick=steps_per_tick(config, plant_name), lockstep=lockstep,
                     timeout_s=config["lockstep"]["timeout_s"], duration_s=duration_s,
+                    resend_before_heartbeat_s=config["lockstep"]["resend_before_heartbeat_s"],
+                    spin_s=config["lockstep"]["spin_s"],
                     wait_for_heartbeat=config["realtime"]["wait_for_heartbeat"],
                     report_interval_s=config["report_interval_s"])
     logging.getLogger("sitl.bridge").info(

@@ -56,7 +56,8 @@ SCHEMA = {
         "heartbeat_rate_hz": _num(0.1, 50.0),
         "stream_rates_hz": {name: Field(int, minimum=0, maximum=1000) for name in STREAM_GROUPS},
     },
-    "lockstep": {"timeout_s": _num(0.001, 60.0)},
+    "lockstep": {"timeout_s": _num(0.001, 60.0), "resend_before_heartbeat_s": _num(0.0, 60.0),
+                 "spin_s": _num(0.0, 0.1)},
     "realtime": {"wait_for_heartbeat": Field(bool)},
     "report_interval_s": _num(0.1, 3600.0),
     "params": {

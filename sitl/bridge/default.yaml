@@ -55,6 +55,14 @@ telemetry:
 
 lockstep:
   timeout_s: 1.0         # wall-clock wait for a setpoint before the frame counts as missed
+  # Before a client's first HEARTBEAT the t = 0 frame is re-sent this often (s; 0: every
+  # timeout_s). Headless runs set it short: a listener that bound its port just after the
+  # first frame then hears the next one at once instead of a timeout later.
+  resend_before_heartbeat_s: 0.0
+  # Poll for the setpoint without blocking for up to this long (s) before sleeping in
+  # select: a busy wait, faster when the client answers within it and has its own core;
+  # 0 (default): select only, no busy loop.
+  spin_s: 0.0
 
 realtime:
   wait_for_heartbeat: true   # hold t = 0 until a client's HEARTBEAT arrives (lockstep always does)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sitl.bridge.link import Link
-from sitl.bridge.telemetry_out import Frame, encode
+from sitl.bridge.telemetry_out import Frame
 from sitl.bridge.vehicle import DROP_REASONS, Vehicle
 from sitl.plants.base import Plant
 
@@ -27,6 +27,8 @@ class Pacing:
     steps_per_tick: int
     lockstep: bool
     timeout_s: float = 1.0
+    resend_before_heartbeat_s: float = 0.0  # 0: every timeout_s
+    spin_s: float = 0.0  # lockstep: busy-poll this long before blocking in select
     duration_s: float | None = None
     wait_for_heartbeat: bool = True
     report_interval_s: float = 10.0
@@ -97,9 +99,13 @@ class Bridge:
         if not msgs:
             return
         now = self.now_ms()
+        vehicle = self.vehicle
         replies: list[Any] = []
         for msg in msgs:
-            replies.extend(self.vehicle.handle(msg, now))
+            if type(msg) is tuple:  # a setpoint the link decoded itself; never any reply
+                vehicle.handle_setpoint(msg, now)
+            else:
+                replies.extend(vehicle.handle(msg, now))
         if replies:
             self.link.send_now(replies)
 
@@ -109,23 +115,25 @@ class Bridge:
         self.vehicle.ditched = self.plant.ditched
         frame = Frame(self.now_ms(), state, self.vehicle, self._boot_unix_us)
         self.vehicle.last_frame = frame
-        for name in names:
-            self.link.queue(encode(name, frame))
+        self.link.send_telemetry(names, frame)
         self._frame_had_peer = self.link.has_peer()
-        self.link.flush()
         self.frames_sent += 1
         return "ATTITUDE" in names
 
     def _wait_for_client(self) -> None:
-        """No advance before a client's HEARTBEAT; the frame is re-sent every timeout."""
-        timeout = self.pacing.timeout_s
-        deadline = time.perf_counter() + timeout
+        """No advance before a client's HEARTBEAT; the frame is re-sent every timeout (or resend interval)."""
+        resend = self.pacing.resend_before_heartbeat_s or self.pacing.timeout_s
+        start = time.perf_counter()
+        deadline = start + resend
+        next_log = start + self.pacing.timeout_s
         while self.vehicle.client_heartbeats == 0 and self.stop_reason is None:
             now = time.perf_counter()
             if now >= deadline:
                 self.send_frame(self.vehicle.streams.all_enabled())
-                deadline = now + timeout
-                log.info("waiting for a client HEARTBEAT")
+                deadline = now + resend
+                if now >= next_log:  # once per timeout_s however often the frame goes out
+                    log.info("waiting for a client HEARTBEAT")
+                    next_log = now + self.pacing.timeout_s
             self.link.wait(deadline - now)
             self.poll()
         if self.vehicle.client_heartbeats and self.pacing.lockstep and not self._frame_had_peer:
@@ -133,18 +141,24 @@ class Bridge:
             self.send_frame(self.vehicle.streams.all_enabled())
 
     def _wait_for_setpoint(self, t_ms: int) -> None:
+        # Wait first, then read: select returns at once if the setpoint is already there,
+        # and saves the read that would find nothing while the client is still working.
         deadline = time.perf_counter() + self.pacing.timeout_s
-        while self.vehicle.latest_setpoint_stamp_ms < t_ms and self.stop_reason is None:
-            self.poll()
-            if self.vehicle.latest_setpoint_stamp_ms >= t_ms:
-                return
+        vehicle = self.vehicle
+        while vehicle.latest_setpoint_stamp_ms < t_ms and self.stop_reason is None:
             remaining = deadline - time.perf_counter()
-            if remaining <= 0:
+            if remaining > 0:
+                self.link.wait(remaining, self.pacing.spin_s)
+                if self.stop_reason is not None:
+                    return
+            self.poll()
+            if vehicle.latest_setpoint_stamp_ms >= t_ms:
+                return
+            if deadline - time.perf_counter() <= 0:
                 self.missed_frames += 1
                 log.log(logging.WARNING if self.missed_frames == 1 else logging.DEBUG,
                         "missed lockstep frame at t=%d ms (no setpoint within %.3g s)", t_ms, self.pacing.timeout_s)
                 return
-            self.link.wait(remaining)
 
     def _pace_realtime(self, tick: int) -> None:
         target = self._wall_start + tick * self.tick_s

@@ -24,6 +24,8 @@ log = logging.getLogger("sitl.bridge")
 # ArduPlane custom modes (ArduPlane/mode.h, enum Mode::Number) the bridge flies.
 MODES = {"MANUAL": 0, "STABILIZE": 2, "FBWA": 5, "GUIDED": 15}
 MODE_NAMES = {v: k for k, v in MODES.items()}
+GUIDED = MODES["GUIDED"]
+MANUAL = MODES["MANUAL"]
 
 # Reasons an input is dropped; every one is counted (log and summary).
 DROP_REASONS = ("bad_data", "unsigned", "unknown_message", "unhandled_message", "wrong_target",
@@ -86,12 +88,13 @@ class Vehicle:
 
     def bank_command(self, now_ms: int) -> float:
         """The bank (rad) the vehicle flies to at ``now_ms``; also what nav_roll reports."""
-        if self.mode == MODES["GUIDED"]:
+        mode = self.mode
+        if mode == GUIDED:
             timeout_ms = self.params.value("GUIDED_TIMEOUT") * 1000.0
             fresh = self._forced_roll_rad is not None and now_ms - self._forced_roll_ms < timeout_ms
             limit = self.roll_limit_rad
             bank = max(-limit, min(limit, self._forced_roll_rad)) if fresh else 0.0
-        elif self.mode == MODES["MANUAL"]:
+        elif mode == MANUAL:
             bank = self._manual_bank_rad
         else:  # FBWA, STABILIZE with centred sticks: wings level
             bank = 0.0
@@ -158,29 +161,44 @@ class Vehicle:
         self.client_heartbeats += 1
         return []
 
+    def handle_setpoint(self, fields: tuple, now_ms: int) -> None:
+        """A SET_ATTITUDE_TARGET the link decoded itself (``fastpack.parse_setpoints``): as ``handle`` does it."""
+        src_system, src_component, time_boot_ms, target_system, target_component, type_mask, q = fields
+        if src_system == self.sysid and src_component == self.compid:
+            return  # our own echo
+        try:
+            self._setpoint(time_boot_ms, target_system, target_component, type_mask, q, now_ms)
+        except (ValueError, TypeError, OverflowError, KeyError, IndexError) as err:
+            self.drop("bad_data", f"SET_ATTITUDE_TARGET with values the vehicle cannot use: {err}")
+
     def _set_attitude_target(self, msg: Any, now_ms: int) -> list[Any]:
-        if not self._for_me(msg):
-            return []
+        self._setpoint(msg.time_boot_ms, msg.target_system, msg.target_component, msg.type_mask, msg.q, now_ms)
+        return []
+
+    def _setpoint(self, time_boot_ms: int, target_system: int, target_component: int, type_mask: int,
+                  q: Any, now_ms: int) -> None:
+        if not (target_system in (0, self.sysid) and target_component in (0, self.compid)):
+            self.drop("wrong_target", f"SET_ATTITUDE_TARGET for {target_system}/{target_component}")
+            return
         roll = None
-        if takes_roll(msg.type_mask):
-            q = msg.q
+        if takes_roll(type_mask):
             if not all(math.isfinite(c) for c in q):
                 self.drop("bad_quaternion", f"non-finite {list(q)}")
-                return []
-            norm = math.sqrt(sum(c * c for c in q))
+                return
+            norm = math.sqrt(sum([c * c for c in q]))
             if abs(norm - 1.0) > self.quaternion_tolerance:
                 self.drop("bad_quaternion", f"|q| = {norm:.4g}")
-                return []
-            roll = roll_from_quaternion(*(c / norm for c in q))
-        self.latest_setpoint_stamp_ms = max(self.latest_setpoint_stamp_ms, msg.time_boot_ms)
-        if self.mode != MODES["GUIDED"]:
+                return
+            roll = roll_from_quaternion(*[c / norm for c in q])
+        if time_boot_ms > self.latest_setpoint_stamp_ms:
+            self.latest_setpoint_stamp_ms = time_boot_ms
+        if self.mode != GUIDED:
             self.setpoints_outside_guided += 1
-            return []
+            return
         self.setpoints_accepted += 1
         if roll is not None:
             self._forced_roll_rad = roll
             self._forced_roll_ms = now_ms
-        return []
 
     def _set_mode(self, msg: Any, now_ms: int) -> list[Any]:
         if msg.target_system not in (0, self.sysid):
