@@ -18,6 +18,7 @@ from companion.schema import ConfigError
 SUBCOMMANDS = {
     "paper": ("sitl.paper.cli", "reproduce the paper's five cases offline (ESC + point mass, no MAVLink)"),
     "bridge": ("sitl.bridge.cli", "run a simulated glider as a MAVLink vehicle (JSBSim or point mass)"),
+    "sweep": ("sitl.paper.sweep_cli", "random search of ESC parameters around a paper preset (vectorised batch)"),
     "run": ("sitl.run.cli", "fly a scenario headless: bridge + companion over UDP, report and plots"),
     "plot": ("sitl.run.plot_cli", "make the paper-style figures from any tlog"),
     "optimal": ("sitl.optimal.cli", "solve the optimal-control baseline (CasADi + IPOPT collocation)"),

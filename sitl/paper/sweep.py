@@ -1,0 +1,116 @@
+"""Random search over ESC parameters around a paper case's preset, flown as one vectorised batch.
+
+Each candidate scales every positive parameter of the preset by a log-uniform factor in
+[1/spread, spread] and shifts the demodulation phase uniformly within +-phase_shift; all
+candidates fly the case from its initial state together (``sitl.paper.simulate.fly``
+with per-run ESC parameters). They are ranked by time aloft, then by the time their
+energy stayed within +-5 % of e0, then by |drift|. The output is a table, not a claim:
+a candidate that soars here is a tuned variant of the paper's set-up, to be stated as such.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from companion.controllers import ESC1_SCHEMA, ESC2_SCHEMA, build_disturbance
+from companion.esc import AugmentedESC, ClassicESC
+from companion.objective import OBJECTIVES
+from sitl.paper.cases import load_case, load_conventions
+from sitl.paper.metrics import NEUTRAL_BAND
+from sitl.plants.point_mass import PointMassPlant, specific_energy
+
+# Parameters the search varies: positive ones by a factor, the phase by a shift.
+SCALED = {"esc1": ("omega", "a", "b", "k", "h"), "esc2": ("omega", "a", "b", "k2", "c1", "c3", "c4", "c5", "c6")}
+
+
+@dataclass
+class SweepResult:
+    controller: str
+    params: dict[str, np.ndarray]  # name -> (N,) values flown
+    aloft_s: np.ndarray
+    neutral_s: np.ndarray
+    drift_rel: np.ndarray
+    order: np.ndarray  # indices, best first
+
+    def candidate(self, i: int) -> dict[str, float]:
+        return {name: float(values[i]) for name, values in self.params.items()}
+
+
+def sample(base: dict[str, Any], controller: str, runs: int, spread: float, phase_shift: float,
+           rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """Candidate parameter arrays; run 0 is the preset itself."""
+    out = {}
+    for name, value in base.items():
+        if value is None or name == "lowpass":
+            continue
+        column = np.full(runs, float(value))
+        if name in SCALED[controller]:
+            column[1:] *= np.exp(rng.uniform(-math.log(spread), math.log(spread), runs - 1))
+        elif name == "phase" or name == "c2":
+            column[1:] += rng.uniform(-phase_shift, phase_shift, runs - 1)
+        out[name] = column
+    return out
+
+
+def _esc(controller: str, p: dict[str, np.ndarray], dt: float) -> ClassicESC | AugmentedESC:
+    if controller == "esc1":
+        return ClassicESC(a=p["a"], omega=p["omega"], b=p["b"], phase=p["phase"], k=p["k"], h=p["h"],
+                          dt=dt, phi_hat0=p["phi_hat0"])
+    return AugmentedESC.paper(dt=dt, **{k: p[k] for k in ("a", "omega", "b", "phase", "k2", "c1", "c2",
+                                                          "c3", "c4", "c5", "c6", "phi_hat0")})
+
+
+def sweep(case_number: int, controller: str, runs: int = 200, duration_s: float | None = None,
+          spread: float = 2.0, phase_shift: float = math.pi, seed: int = 0,
+          dt: float | None = None) -> SweepResult:
+    """Fly ``runs`` candidates of case N's preset for ``duration_s`` (default: the long run)."""
+    if runs < 1:
+        raise ValueError(f"runs must be >= 1, got {runs}")
+    if not spread >= 1.0:
+        raise ValueError(f"spread must be >= 1, got {spread}")
+    case = load_case(case_number)
+    config = case.controller_config(controller)
+    conventions = load_conventions()
+    duration_s = conventions["long_run_s"] if duration_s is None else duration_s
+    dt = conventions["dt_s"] if dt is None else dt
+    params = sample(config[controller], controller, runs, spread, phase_shift, np.random.default_rng(seed))
+    x0 = np.repeat(np.array(case.initial.as_list())[:, None], runs, axis=1)
+    plant = PointMassPlant(case.wind, x0, dt=dt)
+    from sitl.paper.simulate import fly
+
+    t, states, _, _ = fly(plant, _esc(controller, params, dt), OBJECTIVES[config["objective"]],
+                          duration_s, build_disturbance(config))
+    e = specific_energy(states[2], states[3])  # (K, N)
+    e0 = e[0]
+    ditch = plant.ditch_time
+    aloft = np.where(np.isnan(ditch), t[-1], ditch)
+    outside = np.abs(e - e0) > NEUTRAL_BAND * np.abs(e0)
+    first_out = np.where(outside.any(axis=0), t[np.argmax(outside, axis=0)], aloft)
+    drift = (e[-1] - e0) / e0
+    order = np.lexsort((np.abs(drift), -first_out, -aloft))
+    return SweepResult(controller, params, aloft, first_out, drift, order)
+
+
+def preset_yaml(result: SweepResult, index: int, case_number: int, objective: str, command: str) -> str:
+    """A companion preset of one candidate, saying where it came from."""
+    schema = ESC1_SCHEMA if result.controller == "esc1" else ESC2_SCHEMA
+    values = result.candidate(index)
+    body = "\n".join(f"  {name}: {values[name]:.6g}" for name in schema if name in values)
+    return (f"# A TUNED variant of paper case {case_number} {result.controller.upper()}, not the paper's numbers:\n"
+            f"# candidate {index} of a random search ({command}).\n"
+            f"# In that search it stayed aloft {result.aloft_s[index]:.1f} s, within +-5 % of e0 for "
+            f"{result.neutral_s[index]:.1f} s, drift {result.drift_rel[index]:+.1%}.\n"
+            f"controller: {result.controller}\nobjective: {objective}\n{result.controller}:\n{body}\n")
+
+
+def table_csv(result: SweepResult) -> str:
+    names = list(result.params)
+    lines = ["rank,candidate,aloft_s,neutral_s,drift_rel," + ",".join(names)]
+    for rank, i in enumerate(result.order):
+        values = ",".join(f"{result.params[n][i]:.6g}" for n in names)
+        lines.append(f"{rank},{i},{result.aloft_s[i]:.3f},{result.neutral_s[i]:.3f},{result.drift_rel[i]:.5f},{values}")
+    return "\n".join(lines) + "\n"

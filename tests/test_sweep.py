@@ -1,0 +1,52 @@
+"""The parameter sweep: candidates, ranking, files, and agreement with a single flight."""
+
+import numpy as np
+import pytest
+import yaml
+
+from companion.controllers import validate_controller
+from companion.esc import ClassicESC
+from companion.objective import OBJECTIVES
+from sitl.paper.cases import load_case
+from sitl.paper.simulate import fly, run_case
+from sitl.paper.sweep import sample, sweep
+from sitl.plants.point_mass import PointMassPlant
+
+
+def test_candidate_zero_is_the_preset_and_others_stay_in_range():
+    base = load_case(1).controller_config("esc1")["esc1"]
+    p = sample(base, "esc1", 50, spread=2.0, phase_shift=0.5, rng=np.random.default_rng(3))
+    assert all(p[name][0] == base[name] for name in p)
+    ratio = p["k"][1:] / base["k"]
+    assert np.all((ratio >= 0.5) & (ratio <= 2.0)) and ratio.std() > 0.1
+    assert np.all(np.abs(p["phase"][1:] - base["phase"]) <= 0.5)
+
+
+def test_sweep_ranks_by_time_aloft_and_run_zero_flies_like_the_preset():
+    result = sweep(4, "esc1", runs=12, duration_s=4.0, seed=1)
+    assert result.aloft_s[0] == pytest.approx(run_case(4, "esc1", duration_s=4.0).metrics["aloft_s"])
+    ranked = result.aloft_s[result.order]
+    assert np.all(np.diff(ranked) <= 0)
+
+
+def test_a_candidate_flown_alone_matches_its_batch_run():
+    result = sweep(1, "esc1", runs=6, duration_s=2.0, seed=2)
+    i = int(result.order[0])
+    c = result.candidate(i)
+    case = load_case(1)
+    plant = PointMassPlant(case.wind, case.initial.as_list(), dt=1e-3)
+    esc = ClassicESC(a=c["a"], omega=c["omega"], b=c["b"], phase=c["phase"], k=c["k"], h=c["h"], dt=1e-3)
+    t, states, _, _ = fly(plant, esc, OBJECTIVES["j1"], 2.0)
+    e = states[2] + states[3] ** 2 / (2 * 9.8)
+    assert (e[-1] - e[0]) / e[0] == pytest.approx(result.drift_rel[i], rel=1e-9, abs=1e-12)
+
+
+def test_cli_writes_table_and_a_valid_preset(run_cli, tmp_path):
+    done = run_cli("sitl", "sweep", "--case", "3", "--controller", "esc2", "--runs", "8", "--duration", "2",
+                   "--out", tmp_path)
+    assert done.returncode == 0, done.stderr
+    rows = (tmp_path / "sweep.csv").read_text().splitlines()
+    assert rows[0].startswith("rank,candidate,aloft_s") and len(rows) == 9
+    best = yaml.safe_load((tmp_path / "best.yaml").read_text())
+    assert validate_controller(best)["controller"] == "esc2"
+    assert "TUNED" in (tmp_path / "best.yaml").read_text()
