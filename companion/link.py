@@ -8,7 +8,6 @@ every packet of both directions to the tlog, and keeps the bookkeeping of the li
 
 from __future__ import annotations
 
-import math
 import os
 import select
 import time
@@ -23,7 +22,7 @@ if mavutil.mavlink.WIRE_PROTOCOL_VERSION != "2.0":  # pymavlink was imported ear
     os.environ["MAVLINK20"] = "1"
     mavutil.set_dialect("ardupilotmega")
 
-from companion.telemetry import roll_from_bank  # noqa: E402
+from companion.telemetry import roll_from_bank, roll_quaternion  # noqa: E402
 from companion.tlog import TlogWriter  # noqa: E402
 
 mavlink = mavutil.mavlink
@@ -61,11 +60,6 @@ class LinkError(RuntimeError):
 def is_autopilot_heartbeat(msg: Any) -> bool:
     return (msg.get_type() == "HEARTBEAT" and msg.type not in _NOT_VEHICLES
             and msg.autopilot != mavlink.MAV_AUTOPILOT_INVALID)
-
-
-def roll_quaternion(roll_rad: float) -> list[float]:
-    """The attitude quaternion (w, x, y, z) of a pure roll."""
-    return [math.cos(roll_rad / 2.0), math.sin(roll_rad / 2.0), 0.0, 0.0]
 
 
 @dataclass

@@ -57,6 +57,16 @@ def flight_path_angle(climb_rate: float, airspeed: float) -> float:
     return math.asin(max(-1.0, min(1.0, climb_rate / airspeed)))
 
 
+def roll_quaternion(roll_rad: float) -> list[float]:
+    """The attitude quaternion (w, x, y, z) of a pure roll (rad), as SET_ATTITUDE_TARGET carries it."""
+    return [math.cos(roll_rad / 2.0), math.sin(roll_rad / 2.0), 0.0, 0.0]
+
+
+def roll_from_quaternion(w: float, x: float, y: float, z: float) -> float:
+    """Euler roll (rad) of a unit quaternion (w, x, y, z), NED body 3-2-1 convention."""
+    return math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+
+
 def wrap_angle(angle_rad: float) -> float:
     """The same angle in [-pi, pi)."""
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi

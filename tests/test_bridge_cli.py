@@ -15,7 +15,8 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from companion.signing import load_signing_key
-from sitl.bridge.responder import Responder, roll_quaternion
+from companion.telemetry import roll_quaternion
+from sitl.bridge.responder import Responder
 from test_bridge_helpers import CALM_START, free_udp_port, write_config
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

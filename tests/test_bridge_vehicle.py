@@ -10,7 +10,8 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from sitl.bridge.config import load_config
 from sitl.bridge.streams import StreamSchedule
 from sitl.bridge.telemetry_out import METRES_PER_E7_DEG, Frame, encode, latlon_e7, wind_from_deg
-from sitl.bridge.vehicle import MODES, Vehicle, roll_from_quaternion, takes_roll
+from companion.telemetry import roll_from_quaternion
+from sitl.bridge.vehicle import MODES, Vehicle, takes_roll
 from sitl.plants.base import VehicleState
 
 GCS = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)

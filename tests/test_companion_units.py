@@ -11,7 +11,8 @@ import pytest
 
 from companion.app import EscClock, RateMonitor
 from companion.config import WIDE_ENVELOPE, load_config
-from companion.link import CommandQueue, mavlink, roll_quaternion
+from companion.link import CommandQueue, mavlink
+from companion.telemetry import roll_quaternion
 from companion.safety import Envelope, EnvelopeLimits
 from companion.schema import ConfigError
 from companion.signing import SigningError, key_from_text, load_signing_key

@@ -7,7 +7,6 @@ tests and its benchmark; ``bank_schedule(t_s) -> rad`` chooses the roll it asks 
 
 from __future__ import annotations
 
-import math
 import select
 import time
 from collections.abc import Callable
@@ -16,12 +15,10 @@ from typing import Any
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from companion.telemetry import roll_quaternion
+
 TYPE_MASK_ROLL_ONLY = 0b11000110
 GUIDED = 15
-
-
-def roll_quaternion(roll: float) -> list[float]:
-    return [math.cos(roll / 2), math.sin(roll / 2), 0.0, 0.0]
 
 
 class Responder:

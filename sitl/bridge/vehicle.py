@@ -14,6 +14,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from companion.telemetry import roll_from_quaternion
 from sitl.bridge import telemetry_out
 from sitl.bridge.commands import run_command
 from sitl.bridge.params import ParamStore
@@ -34,11 +35,6 @@ DROP_REASONS = ("bad_data", "unsigned", "unknown_message", "unhandled_message", 
 ACCEPTED = mavlink.MAV_RESULT_ACCEPTED
 UNSUPPORTED = mavlink.MAV_RESULT_UNSUPPORTED
 FAILED = mavlink.MAV_RESULT_FAILED
-
-
-def roll_from_quaternion(w: float, x: float, y: float, z: float) -> float:
-    """Euler roll (rad) of a unit quaternion (w, x, y, z), NED body 3-2-1 convention."""
-    return math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
 
 
 def takes_roll(type_mask: int) -> bool:

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from companion.telemetry import roll_from_quaternion
+
 MAV_AUTOPILOT_INVALID = 8
 EARTH_RADIUS_M = 6_378_137.0
 
@@ -106,9 +108,6 @@ def find_vehicle(messages: list) -> int:
     raise TlogError("no vehicle telemetry: no autopilot HEARTBEAT and no ATTITUDE")
 
 
-def quaternion_roll(q: list[float]) -> float:
-    w, x, y, z = q
-    return math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
 
 
 def read_tlog(path: str | Path) -> FlightLog:
@@ -133,7 +132,7 @@ def read_tlog(path: str | Path) -> FlightLog:
         counts[kind] = counts.get(kind, 0) + 1
         if kind == "SET_ATTITUDE_TARGET":
             if m.target_system in (vehicle, 0):
-                add(kind, float(m.time_boot_ms), m._timestamp, (quaternion_roll(m.q), float(m.type_mask)))
+                add(kind, float(m.time_boot_ms), m._timestamp, (roll_from_quaternion(*m.q), float(m.type_mask)))
             continue
         if m.get_srcSystem() != vehicle or kind not in VEHICLE_FIELDS:
             continue
