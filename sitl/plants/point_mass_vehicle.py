@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+from companion.telemetry import bank_from_roll, roll_from_bank
 from sitl.plants.base import InitialState, VehicleState
 from sitl.plants.point_mass import GliderParams, PointMassPlant, derivatives
 from sitl.wind import WindProfile
@@ -43,12 +44,12 @@ class PointMassVehicle:
 
     def step(self, bank_command: float) -> None:
         """Advance one step towards the NED roll ``bank_command`` (rad, right wing down +)."""
-        self._plant.step(-bank_command)
+        self._plant.step(bank_from_roll(bank_command))
 
     def state(self) -> VehicleState:
         x, y, z, V, gamma, psi = (float(v) for v in self._plant.state)
         phi_paper = float(self._plant.bank)
-        roll = -phi_paper
+        roll = roll_from_bank(phi_paper)
         p = self.params
         xdot, ydot, zdot, _, gammadot, psidot = derivatives((x, y, z, V, gamma, psi), phi_paper, self.wind, p)
         yaw = (math.pi / 2 - psi) % (2 * math.pi)
