@@ -74,11 +74,6 @@ class DiscreteLTI:
         y = np.broadcast_to(np.asarray(y, dtype=float), (self.count,))
         self.x = np.stack([C * yi / (C @ C) for C, yi in zip(self.C, y)])
 
-    def dc_gain(self) -> np.ndarray:
-        eye = np.eye(self.order)
-        return np.array([C @ np.linalg.solve(eye - A, B) + D
-                         for A, B, C, D in zip(self.A, self.B, self.C, self.D)])
-
 
 
 def state_space(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:

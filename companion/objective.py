@@ -15,9 +15,12 @@ import numpy as np
 G = 9.8
 
 
-def energy_gain(V: Any, gamma: Any, psi: Any, wind_rate: Any, g: float = G) -> Any:
-    """J1 = -V Wdot cos(gamma) sin(psi) / g: the wind's share of de/dt (m/s)."""
-    return -V * wind_rate * np.cos(gamma) * np.sin(psi) / g
+def energy_gain(V: Any, gamma: Any, psi: Any, wind_rate: Any, g: float = G, xp: Any = np) -> Any:
+    """J1 = -V Wdot cos(gamma) sin(psi) / g, as the paper defines it (m/s).
+
+    ``xp`` supplies cos/sin (numpy, or casadi for the optimal baseline).
+    """
+    return -V * wind_rate * xp.cos(gamma) * xp.sin(psi) / g
 
 
 def total_energy(V: Any, z: Any, g: float = G) -> Any:

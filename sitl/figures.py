@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from companion.objective import G
+from companion.objective import total_energy
 
 FIGURE_FILES = ("energy.png", "trajectory_3d.png", "z_V_phi.png")
 
@@ -58,8 +58,8 @@ def energy_figure(series: list[Series], path: Path, title: str = "") -> Path:
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), sharex=True)
     for s in series:
-        ke = s.V**2 / (2 * G)
-        for ax, values in zip(axes, (s.z, ke, s.z + ke)):
+        te = total_energy(s.V, s.z)
+        for ax, values in zip(axes, (s.z, te - s.z, te)):
             ax.plot(s.t, values, label=s.label)
     for ax, name in zip(axes, ("potential energy PE = z", "kinetic energy KE = V²/2g", "total energy TE = e")):
         ax.set_title(name)

@@ -89,7 +89,7 @@ def _solution_from(setup: Any, result: Any, wind: WindProfile, wind_min: float |
         J = energy_gain(V, gamma, psi, wind.gradient(z) * V * np.sin(gamma), params.g)
     else:
         J = total_energy(V, z, params.g)
-    n = 0.5 * params.rho * V * V * params.wing_area * CL / (params.mass * params.g)
+    n = params.load_factor(V, CL)
     metrics = flight_metrics(t, states, phi, None, T, params, load_factor=n)
     # What the NLP optimised, in the objective's own units.
     if setup.wind_scaled:

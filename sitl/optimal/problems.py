@@ -16,6 +16,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from companion.objective import energy_gain
 from sitl.optimal.collocation import Collocation
 from sitl.plants.base import InitialState
 from sitl.plants.point_mass import GliderParams, derivatives, specific_energy
@@ -101,15 +102,11 @@ def glider_dynamics(wind_of_params: Any, params: GliderParams, cl_free: bool):
     return f
 
 
-def load_factor(V: Any, CL: Any, params: GliderParams) -> Any:
-    return 0.5 * params.rho * V * V * params.wing_area * CL / (params.mass * params.g)
-
-
 def energy_gain_expr(s: Any, wind: WindProfile, xp: Any = ca) -> Any:
     """J1 = -V Wdot cos(gamma) sin(psi) / g with Wdot = dW/dz * V sin(gamma)."""
     V, gamma, psi = s[3], s[4], s[5]
     wind_rate = wind.gradient(s[2], xp=xp) * V * xp.sin(gamma)
-    return -V * wind_rate * xp.cos(gamma) * xp.sin(psi) / GliderParams.g
+    return energy_gain(V, gamma, psi, wind_rate, GliderParams.g, xp=xp)
 
 
 def _new_nlp(wind: WindProfile, cl_free: bool, wind_scaled: bool, bounds: Bounds,
@@ -140,7 +137,7 @@ def _new_nlp(wind: WindProfile, cl_free: bool, wind_scaled: bool, bounds: Bounds
     sym_wind = wind_of_params(nlp.params)
     # Load factor at every node (with CL fixed it is a speed limit).
     for _, s, _ in nlp.node_points():
-        nlp.constrain(load_factor(s[3], s[7] if cl_free else params.CL, params), -ca.inf, bounds.n_max)
+        nlp.constrain(params.load_factor(s[3], s[7] if cl_free else params.CL), -ca.inf, bounds.n_max)
     return nlp, sym_wind
 
 
@@ -281,7 +278,7 @@ def loop_guess(wind: WindProfile, x0: list[float], turns: int, T: float, cl_free
     swing = 1.0
     if free_start:
         V_top, theta, psi0 = 9.0, math.pi, 0.0
-        e = z_high + V_top ** 2 / (2 * g)
+        e = specific_energy(z_high, V_top, g)
         xs, ys = 0.0, 0.0
     else:
         xs, ys, z0, V0, gamma0, psi0 = x0
@@ -322,8 +319,8 @@ def loop_guess(wind: WindProfile, x0: list[float], turns: int, T: float, cl_free
         _, zdot, V = height_speed(t)
         gamma = np.arcsin(np.clip(zdot / V, -0.9, 0.9))
         _, psidot = heading(t)
-        lift = 0.5 * params.rho * V ** 2 * params.wing_area * params.CL
-        ratio = params.mass * V * np.cos(gamma) * psidot / lift
+        lift_per_weight = params.load_factor(V)
+        ratio = V * np.cos(gamma) * psidot / (params.g * lift_per_weight)
         return np.arcsin(np.clip(ratio, math.sin(lo), math.sin(hi)))
 
     def states(tau: np.ndarray) -> np.ndarray:

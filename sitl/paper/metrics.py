@@ -33,7 +33,7 @@ def flight_metrics(t: np.ndarray, states: np.ndarray, phi: np.ndarray, ditch_tim
     e = specific_energy(z, V, params.g)
     e0 = float(e[0])
     if load_factor is None:
-        load_factor = 0.5 * params.rho * V * V * params.wing_area * params.CL / (params.mass * params.g)
+        load_factor = params.load_factor(V)
     outside = np.nonzero(np.abs(e - e0) > NEUTRAL_BAND * abs(e0))[0]
     aloft = float(ditch_time) if ditch_time is not None else float(t[-1])
     return {

@@ -16,8 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from companion.controllers import ESC1_SCHEMA, ESC2_SCHEMA, build_disturbance
-from companion.esc import AugmentedESC, ClassicESC
+from companion.controllers import ESC1_SCHEMA, ESC2_SCHEMA, build_disturbance, build_esc
 from companion.objective import OBJECTIVES
 from sitl.paper.cases import load_case, load_conventions
 from sitl.paper.metrics import NEUTRAL_BAND
@@ -45,7 +44,7 @@ def sample(base: dict[str, Any], controller: str, runs: int, spread: float, phas
     """Candidate parameter arrays; run 0 is the preset itself."""
     out = {}
     for name, value in base.items():
-        if value is None or name == "lowpass":
+        if value is None:  # an optional filter the preset does not use
             continue
         column = np.full(runs, float(value))
         if name in SCALED[controller]:
@@ -54,14 +53,6 @@ def sample(base: dict[str, Any], controller: str, runs: int, spread: float, phas
             column[1:] += rng.uniform(-phase_shift, phase_shift, runs - 1)
         out[name] = column
     return out
-
-
-def _esc(controller: str, p: dict[str, np.ndarray], dt: float) -> ClassicESC | AugmentedESC:
-    if controller == "esc1":
-        return ClassicESC(a=p["a"], omega=p["omega"], b=p["b"], phase=p["phase"], k=p["k"], h=p["h"],
-                          dt=dt, phi_hat0=p["phi_hat0"])
-    return AugmentedESC.paper(dt=dt, **{k: p[k] for k in ("a", "omega", "b", "phase", "k2", "c1", "c2",
-                                                          "c3", "c4", "c5", "c6", "phi_hat0")})
 
 
 def sweep(case_number: int, controller: str, runs: int = 200, duration_s: float | None = None,
@@ -82,8 +73,8 @@ def sweep(case_number: int, controller: str, runs: int = 200, duration_s: float 
     plant = PointMassPlant(case.wind, x0, dt=dt)
     from sitl.paper.simulate import fly
 
-    t, states, _, _ = fly(plant, _esc(controller, params, dt), OBJECTIVES[config["objective"]],
-                          duration_s, build_disturbance(config))
+    esc = build_esc({"controller": controller, controller: {"lowpass": None, **params}}, dt)
+    t, states, _, _ = fly(plant, esc, OBJECTIVES[config["objective"]], duration_s, build_disturbance(config))
     e = specific_energy(states[2], states[3])  # (K, N)
     e0 = e[0]
     ditch = plant.ditch_time

@@ -63,12 +63,6 @@ class VehicleState:
     load_factor: float
 
     @property
-    def specific_energy(self) -> float:
-        from companion.objective import total_energy
-
-        return total_energy(self.V, self.z)
-
-    @property
     def climb_rate(self) -> float:
         return -self.v_down
 

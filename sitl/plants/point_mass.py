@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from companion.objective import total_energy
 from sitl.wind import WindProfile
 
 STATE_NAMES = ("x", "y", "z", "V", "gamma", "psi")
@@ -42,6 +43,11 @@ class GliderParams:
 
     def drag_coefficient(self, CL: Any) -> Any:
         return self.CD0 + self.K * CL * CL
+
+    def load_factor(self, V: Any, CL: Any = None) -> Any:
+        """n = L / (m g) at airspeed V (floats, numpy arrays or CasADi expressions)."""
+        CL = self.CL if CL is None else CL
+        return 0.5 * self.rho * V * V * self.wing_area * CL / (self.mass * self.g)
 
     def glide_ratio(self, CL: float | None = None) -> float:
         CL = self.CL if CL is None else CL
@@ -108,13 +114,13 @@ def forces(state: Any, wind: WindProfile, params: GliderParams = GliderParams(),
         lift=lift,
         drag=qS * params.drag_coefficient(CL),
         wind_rate=wind.gradient(z, xp=xp) * V * xp.sin(gamma),
-        load_factor=lift / (params.mass * params.g),
+        load_factor=params.load_factor(V, CL),
     )
 
 
 def specific_energy(z: Any, V: Any, g: float = GliderParams.g) -> Any:
-    """e = z + V^2 / (2 g), in metres (the paper's eq. for specific total energy)."""
-    return z + V * V / (2.0 * g)
+    """e = z + V^2 / (2 g), in metres: ``companion.objective.total_energy`` by position."""
+    return total_energy(V, z, g)
 
 
 @dataclass

@@ -58,13 +58,12 @@ class PointMassVehicle:
         p_rate = -yaw_rate * math.sin(gamma)
         q = gammadot * math.cos(roll) + yaw_rate * math.cos(gamma) * math.sin(roll)
         r = -gammadot * math.sin(roll) + yaw_rate * math.cos(gamma) * math.cos(roll)
-        qS = 0.5 * p.rho * V * V * p.wing_area
         return VehicleState(
             t=self.t, x=x, y=y, z=z, V=V, gamma=gamma, psi=psi,
             roll=roll, pitch=gamma, yaw=yaw, p=p_rate, q=q, r=r,
             v_north=ydot, v_east=xdot, v_down=-zdot,
             wind_north=-float(self.wind.speed(z)), wind_east=0.0,
-            alpha=math.nan, CL=p.CL, load_factor=qS * p.CL / (p.mass * p.g),
+            alpha=math.nan, CL=p.CL, load_factor=p.load_factor(V),
         )
 
     def close(self) -> None:

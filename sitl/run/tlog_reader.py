@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from companion.objective import total_energy
 from companion.telemetry import roll_from_quaternion
 
 MAV_AUTOPILOT_INVALID = 8
@@ -183,8 +184,8 @@ def energies(log: FlightLog, g: float = 9.8) -> dict[str, np.ndarray]:
     t, z = height(log)
     tv, v = airspeed(log)
     V = np.interp(t, tv, v)
-    ke = V * V / (2.0 * g)
-    return {"t": t, "z": z, "V": V, "PE": z, "KE": ke, "TE": z + ke}
+    te = total_energy(V, z, g)
+    return {"t": t, "z": z, "V": V, "PE": z, "KE": te - z, "TE": te}
 
 
 def position_enu(log: FlightLog) -> dict[str, np.ndarray]:
