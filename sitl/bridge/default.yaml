@@ -56,9 +56,9 @@ telemetry:
 lockstep:
   timeout_s: 1.0         # wall-clock wait for a setpoint before the frame counts as missed
   # Before a client's first HEARTBEAT the t = 0 frame is re-sent this often (s; 0: every
-  # timeout_s). Headless runs set it short: a listener that bound its port just after the
-  # first frame then hears the next one at once instead of a timeout later.
-  resend_before_heartbeat_s: 0.0
+  # timeout_s), so a listener that bound its port just after the first frame hears the
+  # next one at once instead of a timeout later. The physics does not move meanwhile.
+  resend_before_heartbeat_s: 0.02
   # Poll for the setpoint without blocking for up to this long (s) before sleeping in
   # select: a busy wait, faster when the client answers within it and has its own core;
   # 0 (default): select only, no busy loop.

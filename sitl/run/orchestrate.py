@@ -54,9 +54,7 @@ def bridge_config(scenario: Scenario) -> dict[str, Any]:
         # otherwise the flight depends on which tick its requests land on.
         "telemetry": {"tick_rate_hz": scenario.link_rate_hz,
                       "stream_rates_hz": {g: round(scenario.link_rate_hz) for g in STREAM_GROUPS}},
-        # The companion may bind its port after the bridge's first frame: re-send frame 0
-        # every 20 ms until its HEARTBEAT, instead of after a whole lockstep timeout.
-        "lockstep": {"timeout_s": scenario.lockstep_timeout_s, "resend_before_heartbeat_s": 0.02},
+        "lockstep": {"timeout_s": scenario.lockstep_timeout_s},
     }
     return merge(base, scenario.bridge_overrides)
 
