@@ -20,7 +20,7 @@ from typing import Any
 from companion.cycle_esc import CycleEscSettings
 from companion.esc import AugmentedESC, ClassicESC
 from companion.objective import OBJECTIVES, UniformDisturbance
-from companion.soaring import ADAPTABLE, AdaptationSettings, MarginObjective, ShearSettings, SoaringController
+from companion.soaring import ADAPTABLE, AdaptationSettings, MarginObjective, ShearSettings, SoaringController, WindSettings
 from companion.soaring_law import BankLawParams, heading_to_wind
 from companion.wind_rate import WindRateEstimator
 from companion.schema import ConfigError, Field, load_yaml, merge, validate
@@ -102,6 +102,13 @@ SOAR_SCHEMA = {
                                doc="a gradient steepest at the lowest height flown counts as a shear there"),
         "surface_max_m": Field(float, default=3.0, minimum=0.0,
                                doc="... when that lowest height is at most this above the sea, m"),
+    },
+    "wind": {
+        "source": Field(str, default="message", choices=("message", "triangle"),
+                        doc="the WIND message (an estimator's, lagging) or each frame's wind triangle "
+                            "(ground velocity - airspeed along the heading)"),
+        "direction_tau_s": Field(float, default=0.0, minimum=0.0,
+                                 doc="the heading reference is the wind vector low-passed with this, s"),
     },
     "adaptation": {
         "enabled": Field(bool, default=True, doc="run the cycle-rate extremum seeker"),
@@ -194,7 +201,8 @@ def build_soaring(section: dict[str, Any]) -> SoaringController:
                                         MarginObjective(ad["safe_airspeed"], ad["airspeed_weight"], ad["energy_weight"]),
                                         ad["warmup_cycles"])
     cyc = section["cycles"]
-    return SoaringController(law, shear, adaptation, cyc["hysteresis_m"], cyc["max_period_s"])
+    return SoaringController(law, shear, adaptation, cyc["hysteresis_m"], cyc["max_period_s"],
+                             WindSettings(section["wind"]["source"], section["wind"]["direction_tau_s"]))
 
 
 class ObjectiveESC:

@@ -32,6 +32,9 @@ from companion.cycle_esc import CycleESC, CycleEscSettings
 from companion.cycles import CycleDetector, CycleSummary
 from companion.shear import ShearLocator
 from companion.soaring_law import BankLawParams, bank_law, heading_to_wind
+from companion.wind_triangle import MeanWindDirection, triangle_wind, wind_toward
+
+WIND_SOURCES = ("message", "triangle")
 
 ADAPTABLE = ("zc", "psi_t", "bank_max", "kz", "kg", "kp")
 
@@ -59,6 +62,21 @@ class ShearSettings:
 
 
 @dataclass(frozen=True)
+class WindSettings:
+    """Where the controller's wind comes from: the WIND ``message`` (an estimator's output, lagging),
+    or the wind ``triangle`` of each frame (``companion.wind_triangle``; the message when the
+    frame has no ground velocity). The heading reference is the direction of the wind vector
+    low-passed with ``direction_tau_s`` (0: each frame's own)."""
+
+    source: str = "message"
+    direction_tau_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.source not in WIND_SOURCES:
+            raise ValueError(f"soaring wind source must be one of {WIND_SOURCES}, got {self.source!r}")
+
+
+@dataclass(frozen=True)
 class AdaptationSettings:
     parameters: tuple[str, ...]  # names in ADAPTABLE; "zc" adapts a correction added to zc
     esc: CycleEscSettings
@@ -71,8 +89,10 @@ class SoaringController:
 
     def __init__(self, law: BankLawParams, shear: ShearSettings | None = None,
                  adaptation: AdaptationSettings | None = None, cycle_hysteresis_m: float = 1.5,
-                 cycle_max_period_s: float = 20.0) -> None:
+                 cycle_max_period_s: float = 20.0, wind: WindSettings | None = None) -> None:
         self.law = law
+        self.wind = wind or WindSettings()
+        self.wind_direction = MeanWindDirection(self.wind.direction_tau_s)
         self.shear = shear
         self.locator = ShearLocator(**shear.locator) if shear is not None else None
         self.adaptation = adaptation
@@ -90,25 +110,20 @@ class SoaringController:
         self.last_cycle: CycleSummary | None = None
         self.last_J = math.nan
         self.history: list[dict[str, float]] = []  # one row per closed cycle
-        self._flown = self._flown_params()
+        self._set_flown()
 
     # -- the parameters flown now ---------------------------------------------------------
-    def _flown_params(self) -> dict[str, float]:
-        out = {p: getattr(self.law, p) for p in ADAPTABLE}
-        out["zc_correction"] = 0.0
-        if self.esc is not None:
-            for name, value in zip(self.adaptation.parameters, self.esc.theta()):
-                if name == "zc":
-                    out["zc_correction"] = value
-                else:
-                    out[name] = value
-        return out
+    def _set_flown(self) -> None:
+        """The law flown until the next cycle: the configured one with the ESC's values in it."""
+        adapted = dict(zip(self.adaptation.parameters, self.esc.theta())) if self.esc is not None else {}
+        self._zc_correction = adapted.pop("zc", 0.0)
+        self._flown_law = BankLawParams(**{**{n: getattr(self.law, n) for n in BankLawParams.names()}, **adapted})
 
     def _zc_target(self) -> float:
         base = self.law.zc
         if self.locator is not None and self.locator.height is not None:
             base = self.locator.height + self.shear.offset_m
-        target = base + self._flown["zc_correction"]
+        target = base + self._zc_correction
         if self.shear is not None:
             target = min(max(target, self.shear.zc_min), self.shear.zc_max)
         return target
@@ -117,6 +132,7 @@ class SoaringController:
     def reset(self) -> None:
         """Start again from the configured law (a vehicle reboot); learned values are kept."""
         self.cycles.reset()
+        self.wind_direction.reset()
         self._t = None
 
     def hold(self, phi_hat: Any) -> None:
@@ -125,8 +141,9 @@ class SoaringController:
     def step(self, t: float, sample: Any) -> float:
         dt = 0.0 if self._t is None else max(0.0, t - self._t)
         self._t = t
-        if self.locator is not None and math.isfinite(getattr(sample, "wind_speed", math.nan)):
-            self.locator.update(t, sample.z, sample.wind_speed)
+        north, east = self._wind(sample)
+        if self.locator is not None and math.isfinite(north):
+            self.locator.update(t, sample.z, math.hypot(north, east))
         target = self._zc_target()
         if self.shear is not None and dt > 0:
             self.zc += (target - self.zc) * min(1.0, dt / self.shear.zc_time_constant_s)
@@ -135,12 +152,20 @@ class SoaringController:
         cycle = self.cycles.update(t, sample.z, sample.V, sample.phi)
         if cycle is not None:
             self._on_cycle(cycle)
-        wind_from = getattr(sample, "wind_from", 0.0)
+        wind_from = self.wind_direction.update(t, north, east)
         psi_w = heading_to_wind(sample.psi, wind_from if math.isfinite(wind_from) else 0.0)
-        f = self._flown
-        law = BankLawParams(kz=f["kz"], zc=self.zc, kg=f["kg"], kp=f["kp"], psi_t=f["psi_t"],
-                            bank_max=f["bank_max"], kv=self.law.kv, V_ref=self.law.V_ref, kh=self.law.kh)
-        return float(bank_law(law, sample.z, sample.gamma, psi_w, sample.V))
+        return float(bank_law(self._flown_law, sample.z, sample.gamma, psi_w, sample.V, zc=self.zc))
+
+    def _wind(self, sample: Any) -> tuple[float, float]:
+        """This frame's wind (north, east, blowing TO; NaN when there is none) from the configured source."""
+        if self.wind.source == "triangle":
+            v_north, v_east = getattr(sample, "v_north", math.nan), getattr(sample, "v_east", math.nan)
+            if math.isfinite(v_north) and math.isfinite(v_east):
+                return triangle_wind(sample.V, sample.gamma, sample.psi, v_north, v_east)
+        speed, frm = getattr(sample, "wind_speed", math.nan), getattr(sample, "wind_from", math.nan)
+        if not math.isfinite(speed):
+            return math.nan, math.nan
+        return wind_toward(speed, frm if math.isfinite(frm) else 0.0)
 
     def _on_cycle(self, cycle: CycleSummary) -> None:
         self.last_cycle = cycle
@@ -153,7 +178,7 @@ class SoaringController:
             row["J"] = J
             if cycle.index >= self.adaptation.warmup_cycles:
                 self.esc.update(J)
-            self._flown = self._flown_params()
+            self._set_flown()
             for name, value in zip(self.adaptation.parameters, self.esc.theta_hat):
                 row[f"{name}_hat"] = value
         self.history.append(row)

@@ -21,7 +21,8 @@ class Telemetry:
     of the wind speed felt along the flight, Wdot (m/s^2), when it is known; ``wind``
     the measured wind speed W blowing from North (m/s), when measured; ``wind_speed``
     and ``wind_from`` the measured wind's strength (m/s) and the direction it comes
-    FROM (rad, from North, clockwise: MAVLink's WIND.direction), when measured.
+    FROM (rad, from North, clockwise: MAVLink's WIND.direction), when measured; ``v_north``
+    and ``v_east`` the ground velocity (m/s, NED: GLOBAL_POSITION_INT vx, vy), when measured.
     """
 
     t: float
@@ -34,6 +35,8 @@ class Telemetry:
     wind: float = math.nan
     wind_speed: float = math.nan
     wind_from: float = math.nan
+    v_north: float = math.nan
+    v_east: float = math.nan
 
     def is_finite(self) -> bool:
         return all(math.isfinite(v) for v in (self.t, self.V, self.z, self.gamma, self.psi, self.phi))
@@ -42,6 +45,11 @@ class Telemetry:
 def heading_from_yaw(yaw_rad: float) -> float:
     """The paper's psi (from East, counter-clockwise) from a NED yaw (from North, clockwise)."""
     return math.pi / 2.0 - yaw_rad
+
+
+def yaw_from_heading(psi_rad: float) -> float:
+    """A NED yaw (from North, clockwise) from the paper's psi (from East, counter-clockwise)."""
+    return math.pi / 2.0 - psi_rad
 
 
 def bank_from_roll(roll_ned_rad: float) -> float:

@@ -120,7 +120,7 @@ class TelemetryAssembler:
 
     def _reset(self) -> None:
         self._airspeed: tuple[int, float] | None = None
-        self._position: tuple[int, float, float] | None = None  # stamp, z, climb
+        self._position: tuple[int, float, float, float, float] | None = None  # stamp, z, climb, vn, ve
         self._wind: tuple[int, float, float, float] | None = None  # stamp, W north, speed, from
         self._pending: dict[str, tuple[float, ...]] = {}  # unstamped values waiting for a stamp
         self._behind: list[int] = []  # consecutive frames behind the newest (a reboot?)
@@ -141,7 +141,7 @@ class TelemetryAssembler:
                 self._pending.clear()
                 return None
             self._commit(stamp)
-            self._position = (stamp, z, climb)
+            self._position = (stamp, z, climb, msg.vx / 100.0, msg.vy / 100.0)
         elif kind == "VFR_HUD":
             V = airspeed_from_vfr_hud(msg)
             reason = _refusal(V, MAX_AIRSPEED)
@@ -210,13 +210,14 @@ class TelemetryAssembler:
             return Frame(stamp, "dropped", reason=reason, restarted=restarted)
         assert self._airspeed is not None and self._position is not None
         V = self._airspeed[1]
-        _, z, climb = self._position
+        _, z, climb, v_north, v_east = self._position
         sample = Telemetry(
             t=stamp / 1000.0, V=V, z=z, gamma=flight_path_angle(climb, V),
             psi=wrap_angle(heading_from_yaw(yaw)), phi=bank_from_roll(roll),
             wind=self._wind[1] if self._wind is not None else math.nan,
             wind_speed=self._wind[2] if self._wind is not None else math.nan,
             wind_from=self._wind[3] if self._wind is not None else math.nan,
+            v_north=v_north, v_east=v_east,
         )
         if not sample.is_finite() or (self.need_wind and not math.isfinite(sample.wind)) or not V > 0:
             self.drops["non_finite"] += 1

@@ -34,7 +34,7 @@ def sample_from_state(s: VehicleState) -> Telemetry:
     return Telemetry(
         t=s.t, V=s.V, z=s.z, gamma=flight_path_angle(-s.v_down, s.V), psi=wrap_angle(heading_from_yaw(s.yaw)),
         phi=bank_from_roll(s.roll), wind=-s.wind_north, wind_speed=math.hypot(s.wind_north, s.wind_east),
-        wind_from=math.atan2(-s.wind_east, -s.wind_north))
+        wind_from=math.atan2(-s.wind_east, -s.wind_north), v_north=s.v_north, v_east=s.v_east)
 
 
 @dataclass
