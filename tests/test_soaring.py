@@ -143,6 +143,8 @@ def test_without_a_located_shear_the_configured_zc_is_flown():
     ({"soar": {"adaptation": {"enabled": True, "parameters": ["zc", "psi_t"]}}}, "soar.adaptation.amplitude"),
     ({"soar": {"adaptation": {"parameters": ["wingspan"]}}}, "soar.adaptation.parameters"),
     ({"soar": {"shear": {"offset": 2.0}}}, "soar.shear.offset"),
+    ({"soar": {"wind": {"source": "pitot"}}}, "soar.wind.source"),
+    ({"soar": {"wind": {"direction_tau_s": -1.0}}}, "soar.wind.direction_tau_s"),
 ])
 def test_a_bad_soaring_config_names_its_key(override, key):
     with pytest.raises(ConfigError) as err:

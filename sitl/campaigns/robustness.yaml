@@ -1,5 +1,6 @@
 # Issue 10's robustness table: the share of 20 flights that sustain 300 s (JSBSim, logistic
-# W0 7.8, the `default` scenario's start and criteria) against the turbulence intensity, for
+# W0 7.8, the `default` scenario's start and criteria) against the turbulence intensity
+# (MIL-F-8785C's names, and wind speeds at 20 ft below light's 7.7 m/s), for
 # the soaring controller (both presets) and the paper's ESC1 and ESC2 (case 1 gains) from
 # the same start. Each sample s is turbulence seed s (JSBSim's own Dryden model, seeded) and
 # a start perturbed by U(-0.5, 0.5) m in height and U(-0.1, 0.1) rad in heading (so the
@@ -17,7 +18,7 @@ axes:
       - {label: esc1, set: {companion.preset: case1-esc1}}
       - {label: esc2, set: {companion.preset: case1-esc2}}
   - key: turbulence.intensity
-    values: [none, light, moderate, severe]
+    values: [none, 1.0, 2.0, 4.0, light, moderate, severe]   # names, or W20 in m/s (light is 7.7)
 samples:
   count: 20
   seed: 1
