@@ -135,7 +135,10 @@ class Companion:
         self.dt = 1.0 / self.rate_hz
         self.assembler = TelemetryAssembler(tel["max_age_s"], need_wind=needs_wind(config))
         self.controller = build_controller(config, self.dt, config["wind_rate"]["tau_s"])
-        self.cycles_logged = 0
+        self.cycles_logged = 0  # rows of the controller's history logged so far
+        # the CycleSummary of each history row not yet logged, by row position: caught
+        # after the step that closed it, because controller.last_cycle only holds the newest
+        self._cycle_summaries: dict[int, Any] = {}
         self.envelope = Envelope(EnvelopeLimits.from_config(config["envelope"]))
         self.esc_clock = EscClock(self.dt, tel["max_catch_up_steps"])
         self.rate = RateMonitor(tel["rate_window_s"])
@@ -254,6 +257,7 @@ class Companion:
         controller = self.controller
         for t_step in self.esc_clock.advance(sample.t):
             self.last_esc_command = float(controller.step(t_step, sample))
+            self._note_cycle()
             self.last_J = controller.last_J
             self.last_dither = controller.dither
             decision = self.envelope(sample, self.last_esc_command, self.last_dither)
@@ -269,21 +273,33 @@ class Companion:
         self._log_interventions()
         self._record(sample)
 
+    def _note_cycle(self) -> None:
+        """After a step: if it closed a cycle (a new history row), keep that cycle's summary for its row."""
+        history = getattr(self.controller, "history", None)
+        if history and len(history) - 1 not in self._cycle_summaries and len(history) > self.cycles_logged:
+            self._cycle_summaries[len(history) - 1] = self.controller.last_cycle
+
     def _log_cycles(self, time_boot_ms: int) -> None:
-        """Each cycle the soaring controller closed: its record as NAMED_VALUE_FLOATs and one log line."""
+        """Each cycle the soaring controller closed: its record as NAMED_VALUE_FLOATs and one log line.
+
+        Several cycles may close within one frame (catch-up steps); each line and each
+        message carries its own history row and that cycle's own summary.
+        """
         history = getattr(self.controller, "history", None)
         while history is not None and self.cycles_logged < len(history):
             row = history[self.cycles_logged]
+            cycle = self._cycle_summaries.pop(self.cycles_logged, None)
             self.cycles_logged += 1
             for key, value in row.items():
                 name = CYCLE_VALUES.get(key) or (f"a.{key[:-4]}" if key.endswith("_hat") else None)
                 if name is not None:
                     self.link.send_named_value(time_boot_ms, name, value)
-            cycle = self.controller.last_cycle
             adapted = " ".join(f"{k}={v:.3f}" for k, v in row.items() if k.endswith("_hat"))
-            self.log(f"cycle {row['cycle']:.0f}: t={row['t']:.2f}s period={cycle.period:.2f}s "
-                     f"de={cycle.delta_e:+.2f}m z={cycle.z_min:.1f}..{cycle.z_max:.1f}m "
-                     f"V={cycle.V_min:.1f}..{cycle.V_max:.1f}m/s zc={row['zc']:.2f}m J={row.get('J', math.nan):.2f} {adapted}")
+            shape = "" if cycle is None else (
+                f"period={cycle.period:.2f}s de={cycle.delta_e:+.2f}m z={cycle.z_min:.1f}..{cycle.z_max:.1f}m "
+                f"V={cycle.V_min:.1f}..{cycle.V_max:.1f}m/s ")
+            self.log(f"cycle {row['cycle']:.0f}: t={row['t']:.2f}s {shape}"
+                     f"zc={row['zc']:.2f}m J={row.get('J', math.nan):.2f} {adapted}")
 
     def _restart_filters(self) -> None:
         self.esc_clock.resync()
