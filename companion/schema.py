@@ -20,13 +20,22 @@ REQUIRED = object()
 
 
 class ConfigError(ValueError):
-    """A config value is missing, unknown, of the wrong type or out of range."""
+    """A config value is missing, unknown, of the wrong type or out of range.
+
+    It pickles (``__reduce__``) with its key, message and source, so it crosses process
+    boundaries (multiprocessing, the campaign's workers) as itself, subclasses included.
+    """
 
     def __init__(self, key: str, message: str, source: str | None = None) -> None:
         self.key = key
+        self.message = message
         self.source = source
         where = f"{source}: " if source else ""
         super().__init__(f"{where}{key}: {message}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # BaseException pickles as cls(*self.args), and args holds the one formatted string
+        return type(self), (self.key, self.message, self.source), self.__dict__
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import concurrent.futures
 import hashlib
 import math
+import multiprocessing
+import pickle
 import struct
 
 import numpy as np
@@ -368,6 +371,31 @@ def test_config_errors_name_the_key(tmp_path, text, key):
     with pytest.raises(ConfigError) as err:
         load_config(path)
     assert err.value.key == key
+
+
+def test_config_error_pickles_and_crosses_a_process_pool(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("preset: case1-esc2\ntelemetry:\n  rate_hz: 1000\n")
+    with pytest.raises(ConfigError) as raised:
+        load_config(path)
+    back = pickle.loads(pickle.dumps(raised.value))
+    assert type(back) is ConfigError and str(back) == str(raised.value)
+    assert (back.key, back.message, back.source) == (raised.value.key, raised.value.message, raised.value.source)
+    assert back.source is not None and str(back).startswith(back.source)
+    # a worker process raising it: the parent gets the same error, not a TypeError
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+        with pytest.raises(ConfigError) as remote:
+            pool.submit(load_config, path).result()
+    assert str(remote.value) == str(raised.value) and remote.value.key == "telemetry.rate_hz"
+
+
+def test_config_error_subclasses_pickle_as_themselves():
+    from sitl.run.arduplane import NotConfigured, resolve_setup
+
+    with pytest.raises(NotConfigured) as raised:
+        resolve_setup({}, environ={})
+    back = pickle.loads(pickle.dumps(raised.value))
+    assert type(back) is NotConfigured and str(back) == str(raised.value) and back.key == "vehicle.binary"
 
 
 # -- signing and tlog ------------------------------------------------------------------------
