@@ -29,6 +29,28 @@ from sitl.wind import MeanWind, WindChange, WindProfile
 
 JSBSIM_MODELS = {"milspec": 3, "tustin": 4}  # JSBSim's atmosphere/turb-type
 
+#: JSBSim seeds its turbulence generator (C++ ``std::default_random_engine``: in libstdc++
+#: ``minstd_rand0``, x <- 16807 x mod 2**31 - 1) with the seed modulo 2**31 - 1, and takes a
+#: seed of 0 as 1: turbulence seeds 0 and 1 flew one realisation (measured; so do 2**31 - 1
+#: and -1). Seed m - s gives the mirror image (every sample negated) of seed s.
+JSBSIM_SEED_MODULUS = 2**31 - 1
+JSBSIM_MULTIPLIER = 16807
+#: The turbulence seeds a flight may use: each has a JSBSim seed of its own.
+MAX_TURBULENCE_SEED = 2**30 - 1
+#: The JSBSim seed standing for turbulence seed 0: the generator's state 2**29 draws after
+#: seed 1 (16807**(2**29) mod 2**31 - 1 = 1821072732), above every other seed, so its stream
+#: is seed 1's that far on (no flight draws that many: a few numbers per JSBSim step), not
+#: a mirror image or a one-draw shift of a small seed's.
+JSBSIM_SEED_FOR_ZERO = pow(JSBSIM_MULTIPLIER, 2**29, JSBSIM_SEED_MODULUS)
+
+
+def jsbsim_randomseed(seed: int) -> int:
+    """JSBSim's ``atmosphere/randomseed`` for a turbulence seed: the seed itself from 1 up
+    (as it always was), and for 0, which JSBSim would take as 1, ``JSBSIM_SEED_FOR_ZERO``."""
+    if not 0 <= seed <= MAX_TURBULENCE_SEED:
+        raise ValueError(f"turbulence seed must be in 0 .. {MAX_TURBULENCE_SEED}, got {seed!r}")
+    return seed if seed > 0 else JSBSIM_SEED_FOR_ZERO
+
 
 @dataclass(frozen=True)
 class TurbulenceSpec:
@@ -42,6 +64,7 @@ class TurbulenceSpec:
 
     def __post_init__(self) -> None:
         dryden.wind_at_20ft(self.intensity)  # raises on a bad intensity
+        jsbsim_randomseed(self.seed)  # raises on a seed out of range
         if self.jsbsim_model not in JSBSIM_MODELS:
             raise ValueError(f"jsbsim_model must be one of {list(JSBSIM_MODELS)}, got {self.jsbsim_model!r}")
 
@@ -59,7 +82,8 @@ class TurbulenceSpec:
                 "scales_at_reference": self.scales().as_dict(),
                 "jsbsim": {"turb_type": JSBSIM_MODELS[self.jsbsim_model], "model": self.jsbsim_model,
                            "windspeed_at_20ft_AGL_fps": self.W20 / dryden.FT,
-                           "severity": dryden.severity_index(self.intensity), "randomseed": self.seed}}
+                           "severity": dryden.severity_index(self.intensity),
+                           "randomseed": jsbsim_randomseed(self.seed)}}
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ import pytest
 from scipy import integrate, signal
 
 from sitl import turbulence as dryden
-from sitl.air import TurbulenceSpec
+from sitl.air import JSBSIM_SEED_FOR_ZERO, MAX_TURBULENCE_SEED, TurbulenceSpec, jsbsim_randomseed
 
 # One condition for both plants: low over the sea, fast, so that a short series holds many
 # correlation times (JSBSim steps at 150 Hz, the bridge's rate, for 1000 s: about 2 s of CPU).
@@ -139,3 +139,27 @@ def test_the_two_plants_have_the_same_turbulence_statistics(point_mass_series, j
     for series in (pm, js):
         c = np.corrcoef(series.T)
         assert np.all(np.abs(c[np.triu_indices(3, 1)]) < 0.1)
+
+
+def test_every_seed_flies_its_own_jsbsim_turbulence():
+    """JSBSim takes atmosphere/randomseed 0 as 1: turbulence seed 0 goes to JSBSim as a seed
+    of its own, seeds from 1 up as themselves."""
+    from sitl.plants.jsbsim_glider import turbulence_series
+
+    assert [jsbsim_randomseed(s) for s in (1, 2, 7, MAX_TURBULENCE_SEED)] == [1, 2, 7, MAX_TURBULENCE_SEED]
+    assert jsbsim_randomseed(0) == JSBSIM_SEED_FOR_ZERO > MAX_TURBULENCE_SEED
+    for bad in (-1, MAX_TURBULENCE_SEED + 1):
+        with pytest.raises(ValueError, match="turbulence seed"):
+            TurbulenceSpec("light", seed=bad)
+
+    dt = 1 / 150
+    settle = int(SETTLE_S / dt)
+    series = {seed: turbulence_series(TurbulenceSpec("light", seed=seed), HEIGHT_M, AIRSPEED, 200.0, dt=dt)[settle:]
+              for seed in (0, 1, 2)}
+    again = turbulence_series(TurbulenceSpec("light", seed=0), HEIGHT_M, AIRSPEED, 200.0, dt=dt)[settle:]
+    assert np.array_equal(series[0], again)  # a seed is one realisation
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        for i, component in enumerate(dryden.COMPONENTS):
+            x, y = series[a][:, i], series[b][:, i]
+            # neither the same nor the mirror image (JSBSim's seed 2**31 - 1 - s is seed s negated)
+            assert abs(np.corrcoef(x, y)[0, 1]) < 0.3, (a, b, component)

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from companion.schema import ConfigError, Field, load_yaml, merge, validate
-from sitl.air import JSBSIM_MODELS
+from sitl.air import JSBSIM_MODELS, MAX_TURBULENCE_SEED
 from sitl.bridge.sensors import PRESETS as SENSOR_PRESETS
 from sitl.gusts import SHAPES as GUST_SHAPES
 from sitl.wind import SCHEDULED
@@ -47,7 +47,7 @@ def _maybe(minimum: float | None = None, maximum: float | None = None) -> Field:
 #: Continuous turbulence (sitl/turbulence.py, sitl/air.py).
 TURBULENCE_SCHEMA = {
     "intensity": Field((str, float), check=_intensity, doc="none, light, moderate, severe, or W20 (m/s)"),
-    "seed": Field(int, minimum=0, maximum=2**31 - 1),
+    "seed": Field(int, minimum=0, maximum=MAX_TURBULENCE_SEED, doc="each seed its own realisation, in both plants"),
     "reference_height_m": _positive("point mass: the height its forming filters are made for"),
     "reference_airspeed_mps": _positive("point mass: the airspeed its forming filters are made for"),
     "jsbsim_model": Field(str, choices=tuple(JSBSIM_MODELS)),

@@ -175,7 +175,7 @@ class JSBSimGlider:
         """JSBSim's own MIL-F-8785C model (FGWinds), with this intensity and its own seeded generator."""
         record = spec.record()["jsbsim"]
         fdm = self.fdm
-        fdm["atmosphere/randomseed"] = spec.seed
+        fdm["atmosphere/randomseed"] = record["randomseed"]  # seed 0 mapped: JSBSim takes 0 as 1
         fdm["atmosphere/turb-type"] = record["turb_type"]
         fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = record["windspeed_at_20ft_AGL_fps"]
         fdm["atmosphere/turbulence/milspec/severity"] = record["severity"]
