@@ -239,23 +239,30 @@ def test_stream_request_falls_back_when_not_acked(port, tmp_path):
     assert "streams=REQUEST_DATA_STREAM" in summary_of(out)
 
 
-def test_slow_telemetry_is_warned_and_the_esc_keeps_vehicle_time(port, tmp_path):
+def fly_stream(port: int, tmp_path: Path, tick_ms: int, frames: int) -> tuple[str, str]:
+    """A 1.2 s companion (rate measured over 0.4 s) against a vehicle streaming a frame every
+    ``tick_ms``: every frame must be answered and the companion exit 0; its output and summary."""
     vehicle = FakeVehicle(port)
-    vehicle.tick_ms = 40  # the vehicle streams at 25 Hz although 50 Hz were asked
+    vehicle.tick_ms = tick_ms
     proc = start_companion(port, tmp_path, "telemetry:\n  rate_window_s: 0.4\n", ("--duration", "1.2"),
                            vehicle=vehicle)
     try:
         vehicle.wait_companion()
         vehicle.pump(0.3)
-        frames = [vehicle.tick() for _ in range(31)]
+        answers = [vehicle.tick() for _ in range(frames)]
         code, out, err = finish(proc, vehicle)
     finally:
         vehicle.close()
         proc.kill()
     assert code == 0, err
-    assert all(sp is not None for sp in frames)
+    assert all(sp is not None for sp in answers)
+    return out, summary_of(out)
+
+
+def test_slow_telemetry_is_warned_and_the_esc_keeps_vehicle_time(port, tmp_path):
+    # the vehicle streams at 25 Hz although 50 Hz were asked
+    out, summary = fly_stream(port, tmp_path, tick_ms=40, frames=31)
     assert "warning: telemetry at 25.0 Hz, asked 50 Hz" in out
-    summary = summary_of(out)
     assert "rate=25.0Hz" in summary
     # two ESC steps per frame only until the rate is measured (0.4 s), then one on the 40 ms period
     assert 5 <= int(re.search(r"catch_up_steps=(\d+)", summary).group(1)) <= 12
@@ -265,21 +272,7 @@ def test_slow_telemetry_is_warned_and_the_esc_keeps_vehicle_time(port, tmp_path)
 
 def test_a_40_hz_stream_steps_the_esc_once_per_frame_on_the_measured_period(port, tmp_path):
     """ArduPlane with a 50 Hz loop streams at 40 Hz for 50 asked: no catch-up steps, ESC re-discretised."""
-    vehicle = FakeVehicle(port)
-    vehicle.tick_ms = 25
-    proc = start_companion(port, tmp_path, "telemetry:\n  rate_window_s: 0.4\n", ("--duration", "1.2"),
-                           vehicle=vehicle)
-    try:
-        vehicle.wait_companion()
-        vehicle.pump(0.3)
-        frames = [vehicle.tick() for _ in range(49)]
-        code, out, err = finish(proc, vehicle)
-    finally:
-        vehicle.close()
-        proc.kill()
-    assert code == 0, err
-    assert all(sp is not None for sp in frames)
-    summary = summary_of(out)
+    out, summary = fly_stream(port, tmp_path, tick_ms=25, frames=49)
     assert "rate=40.0Hz" in summary and "catch_up_steps=0" in summary and "esc_retimes=1" in summary
     assert "ESC re-timed on the measured frame period 25.0 ms" in out
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import pytest
 import yaml
@@ -18,6 +19,29 @@ MINIMAL = {"plant": "point-mass", "wind": "logistic", "duration_s": 2.0,
            "initial": {"x": 0.0, "y": 0.0, "z": 10.0, "V": 14.0, "gamma": 0.0, "psi": 0.0},
            "companion": {"preset": "case1-esc2"}}
 
+
+
+def test_shipped_files_by_path_or_name_and_the_cli_listing(tmp_path, monkeypatch, capsys):
+    from sitl.shipped import ShippedFiles
+
+    empty = ShippedFiles("campaign", tmp_path / "none")
+    with pytest.raises(ConfigError, match=r"no shipped campaign named 'x'; shipped: \(none\)") as err:
+        empty.resolve("x")
+    assert err.value.key == "campaign"
+    (tmp_path / "b.yaml").write_text("{}\n")
+    (tmp_path / "a.yaml").write_text("{}\n")
+    shipped = ShippedFiles("scenario", tmp_path)
+    assert shipped.names() == ["a", "b"]
+    assert shipped.resolve("a") == tmp_path / "a.yaml"
+    monkeypatch.chdir(tmp_path)
+    assert shipped.resolve("b.yaml") == Path("b.yaml")  # a path wins
+    with pytest.raises(ConfigError, match="shipped: a, b"):
+        shipped.resolve("sub/a")  # a name has no slash
+    assert shipped.list_or_require(None, True, str.upper) == 0
+    assert capsys.readouterr().out == "A\nB\n"
+    assert shipped.list_or_require(None, False, str.upper) == 2
+    assert "error: give a scenario" in capsys.readouterr().err
+    assert shipped.list_or_require("a", False, str.upper) is None
 
 def test_shipped_names_are_the_paper_scenarios_the_soaring_ones_the_faults_and_default():
     names = shipped_names()

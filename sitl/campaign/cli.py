@@ -117,21 +117,24 @@ def prepare(campaign, out: Path, resume: bool) -> None:
         shutil.copyfile(campaign.source, out / "campaign.yaml")
 
 
+def _listed(name: str) -> str:
+    """A shipped campaign's line in ``--list``: name, tasks, mode, description."""
+    from sitl.campaign.spec import load_campaign
+
+    c = load_campaign(name)
+    return f"{name:24s} {c.size:5d} tasks  {c.mode:8s} {c.description}"
+
+
 def run(args: argparse.Namespace) -> int:
     import dataclasses
 
     from companion.schema import ConfigError
-    from sitl.campaign.spec import load_campaign, shipped_names
+    from sitl.campaign.spec import SHIPPED, load_campaign
     from sitl.campaign.table import Table
 
-    if args.list:
-        for name in shipped_names():
-            c = load_campaign(name)
-            print(f"{name:24s} {c.size:5d} tasks  {c.mode:8s} {c.description}", flush=True)
-        return 0
-    if not args.campaign:
-        print("error: give a campaign (a YAML file or a shipped name; see --list)", file=sys.stderr)
-        return 2
+    done = SHIPPED.list_or_require(args.campaign, args.list, _listed)
+    if done is not None:
+        return done
     if args.workers is not None and args.workers < 1 or args.every is not None and args.every < 1:
         raise ConfigError("--workers/--every", "must be >= 1")
     campaign = load_campaign(args.campaign)

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from companion.schema import ConfigError, Field, load_yaml, merge, validate
+from sitl.shipped import ShippedFiles
 
 MODES = ("offline", "mavlink")
 DRAW_KINDS = ("uniform", "log_uniform", "offset", "integers", "choice", "seed")
@@ -249,23 +250,21 @@ def task_key(overrides: dict[str, Any], offsets: dict[str, float]) -> str:
 
 # --- loading ------------------------------------------------------------------------------
 
+#: The shipped campaigns (``sitl/campaigns/*.yaml``).
+SHIPPED = ShippedFiles("campaign", Path(__file__).resolve().parent.parent / "campaigns")
+
+
 def campaigns_folder() -> Path:
-    return Path(__file__).resolve().parent.parent / "campaigns"
+    return SHIPPED.folder
 
 
 def shipped_names() -> list[str]:
-    return sorted(p.stem for p in campaigns_folder().glob("*.yaml"))
+    return SHIPPED.names()
 
 
 def resolve_path(name_or_path: str) -> Path:
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    shipped = campaigns_folder() / f"{name_or_path}.yaml"
-    if "/" not in name_or_path and shipped.is_file():
-        return shipped
-    raise ConfigError("campaign", f"no file and no shipped campaign named {name_or_path!r}; "
-                      f"shipped: {', '.join(shipped_names()) or '(none)'}")
+    """A campaign file from a path, or from a shipped name such as ``wind-table``."""
+    return SHIPPED.resolve(name_or_path)
 
 
 def load_campaign(name_or_path: str) -> Campaign:

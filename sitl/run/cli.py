@@ -22,17 +22,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--list", action="store_true", help="list the shipped scenarios and exit")
 
 
-def run(args: argparse.Namespace) -> int:
-    from sitl.run.scenario import load_scenario, shipped_names
+def _listed(name: str) -> str:
+    """A shipped scenario's line in ``--list``: name, expected verdict, description."""
+    from sitl.run.scenario import load_scenario
 
-    if args.list:
-        for name in shipped_names():
-            s = load_scenario(name)
-            print(f"{name:34s} {s.expect or '-':5s} {s.description}", flush=True)
-        return 0
-    if not args.scenario:
-        print("error: give a scenario (a YAML file or a shipped name; see --list)", file=sys.stderr)
-        return 2
+    s = load_scenario(name)
+    return f"{name:34s} {s.expect or '-':5s} {s.description}"
+
+
+def run(args: argparse.Namespace) -> int:
+    from sitl.run.scenario import SHIPPED, load_scenario
+
+    done = SHIPPED.list_or_require(args.scenario, args.list, _listed)
+    if done is not None:
+        return done
     scenario = load_scenario(args.scenario)  # a ConfigError here exits 2 (sitl.__main__)
     if args.duration is not None:
         scenario = scenario.with_duration(args.duration)

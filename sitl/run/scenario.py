@@ -21,6 +21,7 @@ from sitl.paper.cases import CASE_NUMBERS, INITIAL_SCHEMA, load_case
 from sitl.plants.base import InitialState
 from sitl.bridge.config import WORLD_SECTIONS
 from sitl.run.arduplane import VEHICLE_SCHEMA
+from sitl.shipped import ShippedFiles
 from sitl.wind import PROFILES, make_wind
 
 PLANTS = ("jsbsim", "point-mass")
@@ -138,24 +139,21 @@ class Scenario:
         return out
 
 
+#: The shipped scenarios (``sitl/scenarios/*.yaml``).
+SHIPPED = ShippedFiles("scenario", Path(__file__).resolve().parent.parent / "scenarios")
+
+
 def scenarios_folder() -> Path:
-    return Path(__file__).resolve().parent.parent / "scenarios"
+    return SHIPPED.folder
 
 
 def shipped_names() -> list[str]:
-    return sorted(p.stem for p in scenarios_folder().glob("*.yaml"))
+    return SHIPPED.names()
 
 
 def resolve_path(name_or_path: str) -> Path:
     """A scenario file from a path, or from a shipped name such as ``default``."""
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    shipped = scenarios_folder() / f"{name_or_path}.yaml"
-    if "/" not in name_or_path and shipped.is_file():
-        return shipped
-    raise ConfigError("scenario", f"no file and no shipped scenario named {name_or_path!r}; "
-                      f"shipped: {', '.join(shipped_names())}")
+    return SHIPPED.resolve(name_or_path)
 
 
 def load_scenario(name_or_path: str) -> Scenario:
