@@ -19,8 +19,16 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/python -m sitl demo --out $(OUT)/demo
 
+# TEST_WORKERS=2 runs the suite on two pytest-xdist workers (the machine has 2 cores) with
+# --dist loadgroup and the groups tests/conftest.py gives: one per test file (a module's
+# fixtures are set up once) and one for all the timing-sensitive files (lossy-link bounds,
+# missed frames, the MAVProxy comparison), which then run one after another on one worker.
+# The default, 0, runs it serially in one process, as CI does: on a machine loaded by other
+# work the timing-sensitive tests were seen to fail in both ways (README, "Speed").
+TEST_WORKERS ?= 0
+
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks

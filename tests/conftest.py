@@ -1,4 +1,5 @@
-"""Shared test fixtures: the repository root and a runner for the project's CLIs."""
+"""Shared test fixtures (the repository root, a runner for the project's CLIs, the ArduPlane
+binary) and the grouping of the tests for ``make test``'s two pytest-xdist workers."""
 
 from __future__ import annotations
 
@@ -9,6 +10,22 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+#: Test files whose checks lean on wall-clock timing (lockstep frames missed, lossy-link
+#: bounds, stall and link-loss detection, the MAVProxy route, latency under a flood): under
+#: ``make test`` (``--dist loadgroup``) they share one xdist group, so they run one after
+#: another on one worker and never beside each other.
+TIMING_SENSITIVE = {"test_run_paper.py", "test_link_faults.py", "test_run_processes.py",
+                    "test_companion_vehicle.py", "test_companion_fuzz.py", "test_bridge_mavproxy.py"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every test in an xdist group: a timing-sensitive file's in ``timing``, any other file's
+    in one of its own (so a module's fixtures are set up on one worker, once)."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            name = item.path.name
+            item.add_marker(pytest.mark.xdist_group("timing" if name in TIMING_SENSITIVE else name))
 
 
 @pytest.fixture
