@@ -251,8 +251,11 @@ class ObjectiveESC:
 
 
 def needs_wind(config: dict[str, Any]) -> bool:
-    """Whether the controller needs the WIND message (J1's Wdot, the soaring law's heading)."""
-    return config["controller"] == "soar" or config["objective"] == "j1"
+    """Whether the controller needs the WIND message (J1's Wdot, the soaring law's heading,
+    unless the soaring controller takes its wind from the wind triangle)."""
+    if config["controller"] == "soar":
+        return config["soar"]["wind"]["source"] == "message"
+    return config["objective"] == "j1"
 
 
 def build_controller(config: dict[str, Any], dt: float, wind_rate_tau_s: float = 0.05) -> ObjectiveESC | SoaringController:

@@ -1,7 +1,9 @@
 """The soaring controller: a periodic bank law, a shear locator and cycle-rate extremum seeking.
 
 Three layers, each fed only by what the vehicle measures (height, climb rate, airspeed,
-heading, and the wind speed and direction of the WIND message):
+heading, and the wind: the WIND message's speed and direction, or with ``wind.source:
+triangle`` each frame's ground velocity less its air velocity, ``companion.wind_triangle``,
+which does not lag as an autopilot's wind estimate does):
 
 1. ``companion.soaring_law``: the bank law, every step.
 2. ``companion.shear``: the height of the steepest measured wind gradient; the law's zc
