@@ -41,6 +41,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--signing-key", default=None, metavar="FILE",
                         help="MAVLink 2 signing key file: 64 hex characters (the 32-byte key) or a passphrase "
                              "whose SHA-256 is the key; with it, unsigned input is ignored and counted")
+    parser.add_argument("--json", action="store_true",
+                        help="ArduPilot's JSON physics backend instead of MAVLink: real ArduPlane SITL "
+                             "(--model JSON:127.0.0.1) flies the JSBSim glider through its servo outputs; "
+                             "listens on UDP json.port + 10 * --instance (docs/arduplane.md)")
+    parser.add_argument("--instance", type=int, default=0, metavar="N",
+                        help="with --json: ArduPilot's -I N (the port is json.port + 10 N)")
+    parser.add_argument("--record", default=None, metavar="CSV",
+                        help="with --json: write the physics' state (its truth) at about 50 Hz to this CSV")
     parser.add_argument("--log-level", default="INFO", choices=("DEBUG", "INFO", "WARNING", "ERROR"),
                         help="log verbosity on stderr")
 
@@ -117,9 +125,45 @@ def build(plant_name: str, wind_name: str, connect: str, lockstep: bool, duratio
     return Bridge(plant, vehicle, link, pacing, sensors, reboot)
 
 
+def run_json(args: argparse.Namespace) -> int:
+    """``--json``: answer ArduPilot's servo packets with the JSBSim glider (sitl.bridge.json_loop)."""
+    from sitl.bridge import json_loop
+    from sitl.bridge.config import load_config
+
+    if args.plant != "jsbsim":
+        raise ConfigError("--plant", f"--json flies the JSBSim glider's control surfaces: give --plant jsbsim, "
+                                     f"not {args.plant!r}")
+    if args.duration is not None and not args.duration > 0:
+        raise ConfigError("--duration", f"must be > 0 seconds, got {args.duration}")
+    if not 0 <= args.instance <= 200:
+        raise ConfigError("--instance", f"must be 0..200, got {args.instance}")
+    config = load_config(args.config, args.plant, args.wind)
+    stop = threading.Event()
+    holder = {}
+
+    def on_signal(signum, frame):
+        if signum == signal.SIGUSR1:
+            if "physics" in holder:
+                holder["physics"].request_release()
+            return
+        stop.set()
+
+    previous = [(sig, signal.signal(sig, on_signal)) for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGUSR1)]
+    try:
+        summary = json_loop.run(config, args.wind, args.instance, args.duration, args.record, stop.is_set,
+                                lambda physics: holder.setdefault("physics", physics))
+    finally:
+        for sig, old in previous:
+            signal.signal(sig, old)
+    print(summary.line(), flush=True)
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=getattr(logging, args.log_level), stream=sys.stderr,
                         format="%(asctime)s bridge %(levelname)s %(message)s")
+    if args.json:
+        return run_json(args)
     bridge = build(args.plant, args.wind, args.connect, args.lockstep, args.duration, args.config, args.signing_key)
     handlers = _install_signal_handlers(bridge)
     try:

@@ -88,6 +88,19 @@ SENSORS_SCHEMA = {
     "latency": {"attitude_s": _maybe(0.0, 2.0), "position_s": _maybe(0.0, 2.0)},
     "wind": {"lag_s": _maybe(0.0, 600.0), "noise_mps": _maybe(0.0, 50.0)},
 }
+#: One control surface driven by an ArduPlane servo channel (JSON physics mode).
+SURFACE_SCHEMA = {
+    "channel": Field(int, minimum=1, maximum=32, doc="ArduPlane's SERVOn output, 1-based"),
+    "max_deg": _num(0.0, 90.0, "deflection at PWM 1000/2000 (deg)"),
+    "reversed": Field(bool),
+}
+JSON_SCHEMA = {
+    "port": Field(int, minimum=1, maximum=65535),
+    "rate_hz": Field(float, default=None, minimum=50.0, maximum=5000.0, doc="physics steps per second"),
+    "tow_s": Field(float, default=None, minimum=0.0, doc="physics seconds carried before the release"),
+    "idle_timeout_s": _num(0.1, 3600.0),
+    "surfaces": {name: SURFACE_SCHEMA for name in ("aileron", "elevator", "rudder")},
+}
 #: The sections that describe the air and the sensors, as a scenario may give them at its top.
 WORLD_SECTIONS = ("turbulence", "gusts", "wind_schedule", "sensors")
 
@@ -143,6 +156,7 @@ SCHEMA = {
     "gusts": Field(list),
     "wind_schedule": WIND_SCHEDULE_SCHEMA,
     "sensors": SENSORS_SCHEMA,
+    "json": JSON_SCHEMA,
 }
 
 

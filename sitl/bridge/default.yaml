@@ -133,3 +133,26 @@ sensors:
              yaw_noise_deg: null, yaw_bias_deg: null} # yaw: realistic 1 deg, 1 deg
   latency: {attitude_s: null, position_s: null}      # realistic 0.02 s, 0.1 s (whole telemetry ticks)
   wind: {lag_s: null, noise_mps: null}               # the WIND estimate: realistic lag 5 s, wander 0.3 m/s
+
+# ---- ArduPilot's JSON physics backend (`python -m sitl bridge --json`, sitl/bridge/json_loop.py;
+# docs/arduplane.md). ArduPlane started with `--model JSON:127.0.0.1` flies the JSBSim albatross
+# through its servo outputs; the bridge's own bank and CL loops are off.
+json:
+  port: 9002             # UDP port the physics listens on; `--instance N` adds 10 N (ArduPilot's -I N)
+  # The physics step, 1 / rate_hz (null: the frame rate of ArduPilot's first packet, its
+  # SIM_RATE_HZ). ArduPilot's clock follows the answers' timestamps, so this is the pair's rate.
+  rate_hz: 400
+  # Before the release the glider is carried along its initial line at constant height and
+  # velocity, wings level (a tow): ArduPlane's GPS, EKF and arming settle on a steady state.
+  # Released after tow_s seconds of physics time, or on SIGUSR1, whichever comes first
+  # (null: only on SIGUSR1).
+  tow_s: 30.0
+  idle_timeout_s: 30.0   # no servo packet for this long (wall time, after the first): the flight ends
+  # ArduPlane's outputs (SERVOn_FUNCTION 1 aileron, 2 elevator, 4 rudder; 3 throttle is ignored:
+  # no motor) -> this model's surfaces: PWM 1000..1500..2000 is -1..0..1 of max_deg. reversed: the
+  # model's sign is the opposite of ArduPlane's (its elevator > 0 is trailing edge down, nose down;
+  # its rudder > 0 yaws the nose left).
+  surfaces:
+    aileron: {channel: 1, max_deg: 20.0, reversed: false}
+    elevator: {channel: 2, max_deg: 20.0, reversed: true}
+    rudder: {channel: 4, max_deg: 35.0, reversed: true}

@@ -33,6 +33,7 @@ from sitl.wind import WindProfile
 FT = 0.3048  # m per ft
 PSF = 47.880258889  # Pa per lbf/ft^2
 SLUG = 14.593902937  # kg per slug
+LBF = 4.4482216153  # N per lbf
 G_PAPER = GliderParams.g  # the paper's g, for the load factor as the point mass reports it
 
 # WGS84, for turning JSBSim's geodetic latitude/longitude into metres East/North.
@@ -236,6 +237,8 @@ class JSBSimGlider:
         self._set_rudder = self._n["rudder"].set_double_value
         self._run = self.fdm.run
         self._update_loops = self.loops.update
+        self._specific = tuple(pm.get_node(n).get_double_value for n in (
+            "forces/fbx-total-lbs", "forces/fby-total-lbs", "forces/fbz-total-lbs", "inertia/mass-slugs"))
 
     # ---- the Plant protocol ------------------------------------------------------------
     @property
@@ -257,6 +260,22 @@ class JSBSimGlider:
 
     def step(self, bank_command: float) -> None:
         """Set the wind at the current height, run the inner loops, advance JSBSim one dt."""
+        self._advance(bank_command, None)
+
+    def step_surfaces(self, aileron: float, elevator: float, rudder: float) -> None:
+        """One dt with the surfaces commanded from outside (rad, this model's signs), the inner
+        loops off: what ArduPlane flies through the JSON physics backend (sitl.bridge.json_loop)."""
+        self._advance(0.0, (aileron, elevator, rudder))
+
+    def specific_force_body(self) -> tuple[float, float, float]:
+        """What an accelerometer at the CG reads (body axes, m/s^2): the non-gravitational forces
+        (aerodynamic and ground; JSBSim adds gravity on its own) over the mass; about
+        (0, 0, -9.81) in level flight."""
+        fx, fy, fz, m = (f() for f in self._specific)
+        k = LBF / (m * SLUG)
+        return fx * k, fy * k, fz * k
+
+    def _advance(self, bank_command: float, surfaces: tuple[float, float, float] | None) -> None:
         if self._ditch_time is not None:
             return
         if self.fdm is None:
@@ -268,9 +287,12 @@ class JSBSimGlider:
         self._set_alphadot(self._alphadot_jsbsim0 if previous_alpha is None
                            else (alpha - previous_alpha) / self.dt)
         self._previous_alpha = alpha
-        aileron, elevator, rudder = self._update_loops(
-            bank_command, self._phi, self._theta, self._p, self._q, self._r, alpha, self._beta, self._V,
-            self._CL, self._nz)
+        if surfaces is None:
+            aileron, elevator, rudder = self._update_loops(
+                bank_command, self._phi, self._theta, self._p, self._q, self._r, alpha, self._beta, self._V,
+                self._CL, self._nz)
+        else:
+            aileron, elevator, rudder = surfaces
         self._set_aileron(aileron)
         self._set_elevator(elevator)
         self._set_rudder(rudder)
@@ -300,7 +322,7 @@ class JSBSimGlider:
         self._read = self._run = None
         self._set_wind_north = self._set_alphadot = self._set_aileron = None
         self._set_elevator = self._set_rudder = None
-        self._set_air = self._read_turbulence = ()
+        self._set_air = self._read_turbulence = self._specific = ()
 
     # ---- internals ---------------------------------------------------------------------
     def _apply_air(self) -> None:

@@ -30,19 +30,25 @@ BINARY_ENV = "ARDUPLANE_BINARY"
 DEFAULTS_ENV = "ARDUPLANE_DEFAULTS"
 #: The project's own overrides, loaded after the model's defaults file.
 OVERRIDES_PARM = Path(__file__).resolve().parent.parent / "arduplane" / "companion.parm"
+#: ArduPlane's parameters for the JSBSim albatross on the JSON backend (model json).
+ALBATROSS_PARM = Path(__file__).resolve().parent.parent / "arduplane" / "albatross.parm"
 GCS_TLOG = "gcs.tlog"
 AIRBORNE = "arduplane: airborne"
 
 VEHICLE_SCHEMA = {
     "kind": Field(str, default="bridge", choices=("bridge", "arduplane"),
                   doc="bridge: our own ArduPlane-like bridge; arduplane: ArduPilot's SITL binary"),
-    "model": Field(str, default="plane", choices=("plane",),
-                   doc="ArduPlane SITL physics model (the built-in plane)"),
+    "model": Field(str, default="plane", choices=("plane", "json"),
+                   doc="ArduPlane SITL physics: its built-in plane, or json: the project's JSBSim albatross in "
+                       "the shear through ArduPilot's JSON backend (sitl/bridge/json_loop.py)"),
     "binary": Field(str, default=None, doc=f"path to the arduplane binary (else ${BINARY_ENV})"),
     "defaults": Field(str, default=None,
                       doc=f"the model's parameter file, e.g. plane.parm (else ${DEFAULTS_ENV}, else "
                           "plane.parm next to the binary)"),
-    "speedup": Field(float, default=1.0, minimum=0.1, maximum=20.0, doc="ArduPlane's --speedup"),
+    "speedup": Field(float, default=1.0, minimum=0.1, maximum=1000.0,
+                     doc="ArduPlane's --speedup (json: a ceiling; the lockstep pair runs as fast as it computes)"),
+    "tow_s": Field(float, default=60.0, minimum=1.0,
+                   doc="json: longest tow before the release (sitl run releases once the EKF uses GPS)"),
     "takeoff_alt_m": Field(float, default=40.0, minimum=5.0,
                            doc="height the take-off climbs through before the companion gets the plane"),
     "after_s": Field(float, default=5.0, minimum=0.0,
@@ -73,7 +79,10 @@ def resolve_setup(vehicle: dict[str, Any], environ: dict[str, str] | None = None
     binary = Path(raw).expanduser()
     if not (binary.is_file() and os.access(binary, os.X_OK)):
         raise NotConfigured("vehicle.binary", f"{binary} is not an executable file")
-    raw_defaults = vehicle.get("defaults") or env.get(DEFAULTS_ENV)
+    if vehicle["model"] == "json":  # the project's own albatross file, not $ARDUPLANE_DEFAULTS (plane.parm)
+        raw_defaults = vehicle.get("defaults") or str(ALBATROSS_PARM)
+    else:
+        raw_defaults = vehicle.get("defaults") or env.get(DEFAULTS_ENV)
     defaults = Path(raw_defaults).expanduser() if raw_defaults else binary.with_name(f"{vehicle['model']}.parm")
     if not defaults.is_file():
         raise NotConfigured("vehicle.defaults", f"no parameter file {defaults} (give vehicle.defaults or "

@@ -1,0 +1,128 @@
+"""The bridge's JSON physics mode: the JSBSim albatross answering servo frames (fast, in-process), and
+real ArduPlane flying it through ArduPilot's JSON backend (needs the binary; skips without it).
+
+The live flight boots the pair (``sitl.run.arduplane_json.Pair``: ArduPlane with
+albatross.parm, the bridge with ``--json``), arms on the tow, releases, switches to GUIDED,
+holds wings level 2 s and commands a 30 deg bank for 4 s: about 15-20 s of wall time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from sitl.bridge.config import load_config
+from sitl.bridge.json_loop import JsonPhysics, SurfaceMap, build, gravity_specific_force, trim_CL
+from sitl.bridge.json_physics import ServoFrame
+from sitl.plants.point_mass import GliderParams
+
+NEUTRAL = (1500,) * 16
+
+
+def frame(count: int, pwm=NEUTRAL, rate: int = 400) -> ServoFrame:
+    return ServoFrame(rate, count, tuple(pwm))
+
+
+def test_servo_pwm_maps_to_the_models_surfaces_with_its_signs():
+    config = load_config(None, "jsbsim")
+    surfaces = SurfaceMap.from_config(config["json"]["surfaces"])
+    pwm = list(NEUTRAL)
+    pwm[0], pwm[1], pwm[2], pwm[3] = 2000, 2000, 1000, 1250  # aileron, elevator, throttle, rudder
+    aileron, elevator, rudder = surfaces(tuple(pwm))
+    # ArduPlane's right roll is the model's aileron > 0; its nose-up elevator the model's TE up (< 0);
+    # its rudder towards nose-right the model's rudder < 0 (TE right)
+    assert aileron == pytest.approx(math.radians(20))
+    assert elevator == pytest.approx(-math.radians(20))
+    assert rudder == pytest.approx(0.5 * math.radians(35))
+    assert surfaces(NEUTRAL) == (0.0, 0.0, 0.0)
+
+
+def test_trim_lift_coefficient_and_the_accelerometer_at_rest():
+    p = GliderParams()
+    CL = trim_CL(16.0)
+    assert 0.5 * p.rho * 16.0 ** 2 * p.wing_area * CL == pytest.approx(p.mass * p.g)
+    ax, ay, az = gravity_specific_force(0.0, math.radians(4.0))
+    assert az == pytest.approx(-9.80665 * math.cos(math.radians(4.0))) and ax > 0 and ay == 0.0
+
+
+def _physics(tow_s: float) -> JsonPhysics:
+    config = load_config(None, "jsbsim", "logistic")
+    config["initial"] = {"x": 0.0, "y": 0.0, "z": 30.0, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}
+    config["json"] = dict(config["json"], tow_s=tow_s)
+    return build(config, "logistic")
+
+
+def test_tow_then_free_flight_answers_one_step_per_new_frame():
+    import json
+
+    physics = _physics(tow_s=0.05)
+    try:
+        first = json.loads(physics.answer(frame(0)))
+        assert first["timestamp"] == pytest.approx(0.0025) and physics.towing
+        assert first["position"][2] == pytest.approx(-30.0)
+        assert first["imu"]["gyro"] == [0.0, 0.0, 0.0] and first["imu"]["accel_body"][2] < -9.7
+        assert first["airspeed"] == pytest.approx(16.0)
+        # heading North into the 7.8 m/s wind from the North: 8.2 m/s over the ground
+        assert first["velocity"][0] == pytest.approx(16.0 - 7.8, abs=0.01)
+        assert physics.answer(frame(0)) == physics.answer(frame(0)) and physics.repeats == 2
+        stamps = [json.loads(physics.answer(frame(k)))["timestamp"] for k in range(1, 200)]
+        assert not physics.towing and physics.released_at == pytest.approx(0.05)
+        assert all(b - a == pytest.approx(0.0025) for a, b in zip(stamps, stamps[1:]))
+        state = json.loads(physics._last_answer)
+        # free flight, surfaces neutral (the model's neutral elevator trims CL 1.5: it pulls up):
+        # the accelerometer reads the lift, the load factor JSBSim's CL gives
+        nz = physics.plant.state().load_factor
+        assert nz > 1.1 and state["imu"]["accel_body"][2] == pytest.approx(-nz * 9.81, rel=0.05)
+        assert state["position"][0] > first["position"][0]
+        truth = physics.truth()
+        assert 29.0 < truth["z_m"] < 31.0 and truth["wind_north"] == pytest.approx(-7.8, abs=0.01)
+    finally:
+        physics.close()
+
+
+def test_a_bad_json_config_exits_2_naming_the_key(run_cli, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("json: {surfaces: {aileron: {channel: 0}}}\n")
+    done = run_cli("sitl", "bridge", "--json", "--plant", "jsbsim", "--config", bad, timeout=60)
+    assert done.returncode == 2 and "json.surfaces.aileron.channel" in done.stderr, done.stderr
+    done = run_cli("sitl", "bridge", "--json", "--plant", "point-mass", timeout=60)
+    assert done.returncode == 2 and "--plant" in done.stderr
+
+
+def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_binary, tmp_path):
+    """Real ArduPlane + JSON bridge, about 15-20 s of wall time."""
+    import time
+
+    from sitl.run.arduplane_check import read_messages
+    from sitl.run.arduplane_json import Pair, clock_offset, read_truth, rise_time
+
+    started = time.monotonic()
+    cfg = {"initial": {"x": 0.0, "y": 0.0, "z": 30.0, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}}
+    pair = Pair(tmp_path / "pair", cfg, binary=str(arduplane_binary))
+    try:
+        pair.start(timeout_s=25.0)
+        v0 = pair.recorder.vehicle_ms / 1000.0
+        pair.wait_vehicle_s(2.0, lambda: pair.send_roll(0.0))
+        t_step = pair.recorder.vehicle_ms / 1000.0
+        pair.wait_vehicle_s(4.0, lambda: pair.send_roll(math.radians(30.0)))
+    finally:
+        summary = pair.stop()
+    assert "released" in " ".join(pair.notes) and "end=stopped" in summary, (pair.notes, summary)
+    rate = float(summary.split("rate=")[1].split("x_")[0])
+    assert rate >= 2.0, summary  # the lockstep pair, tow included
+    attitude = [m for m in read_messages(pair.workdir / "gcs.tlog", ("ATTITUDE",)) if m.time_boot_ms / 1e3 > v0]
+    vt = [m.time_boot_ms / 1000.0 for m in attitude]
+    roll = [m.roll for m in attitude]
+    truth = read_truth(pair.truth_csv)
+    # ArduPlane's attitude is the physics' (its clock is the physics' timestamps)
+    offset, error = clock_offset(vt, roll, truth["t"], truth["roll"], search_s=2.0)
+    assert abs(offset) < 0.1 and math.degrees(error) < 2.0, (offset, math.degrees(error))
+    # the commanded bank is followed, fast, and the glider stays in the air
+    rise = rise_time([t - offset for t in truth["t"]], truth["roll"], t_step, 0.0, math.radians(30.0))
+    assert rise is not None and rise <= 1.0, rise
+    final = [r for t, r in zip(vt, roll) if t > t_step + 2.0]
+    assert final and all(abs(math.degrees(r) - 30.0) < 5.0 for r in final), [math.degrees(r) for r in final]
+    free = [z for z, towing in zip(truth["z_m"], truth["towing"]) if not towing]
+    assert free and min(free) > 15.0, min(free)
+    assert time.monotonic() - started < 40.0
