@@ -126,3 +126,34 @@ def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_bi
     free = [z for z, towing in zip(truth["z_m"], truth["towing"]) if not towing]
     assert free and min(free) > 15.0, min(free)
     assert time.monotonic() - started < 40.0
+
+
+def test_json_scenario_names_the_model_and_flies_the_jsbsim_plant():
+    from companion.schema import ConfigError
+    from sitl.run.scenario import load_scenario, parse_scenario
+
+    s = load_scenario("arduplane-json-case1-esc2")
+    assert s.vehicle["kind"] == "arduplane" and s.vehicle["model"] == "json" and s.plant == "jsbsim"
+    with pytest.raises(ConfigError, match="plant"):
+        parse_scenario({"case": 1, "plant": "point-mass", "vehicle": {"kind": "arduplane", "model": "json"},
+                        "companion": {"preset": "case1-esc2"}, "duration_s": 1.0}, "x", "x.yaml")
+
+
+def test_sitl_run_flies_the_companion_on_arduplane_on_the_json_albatross(arduplane_binary, run_cli, tmp_path):
+    """``sitl run`` end to end (about 10 s): bridge --json + ArduPlane + companion on SERIAL1."""
+    import json
+
+    out = tmp_path / "run"
+    done = run_cli("sitl", "run", "arduplane-json-case1-esc2", "--out", out, "--duration", "6", "--no-figures",
+                   timeout=120)
+    report = json.loads((out / "report.json").read_text())
+    assert done.returncode == 0, (done.stdout, done.stderr, report.get("error"))
+    assert "arduplane: released" in report["link"]["bring_up"]
+    assert "home at sea level" in report["link"]["bring_up"]
+    companion_log = (out / "companion.log").read_text()
+    assert "streams at 50 Hz by SET_MESSAGE_INTERVAL" in companion_log and "catch_up_steps=0" in companion_log
+    # heights from ArduPlane's telemetry (home at sea level) within the physics' own
+    lo, hi = report["metrics"]["z_range"]
+    assert 10.0 < lo < hi < 32.0, (lo, hi)
+    bridge = (out / "bridge.log").read_text()
+    assert "bridge summary: mode=json" in bridge and "lost=0" in bridge

@@ -58,9 +58,14 @@ def heading_deg(psi: float) -> float:
 
 
 def bring_up_json(conn: Any, recorder: ap.GcsRecorder, release: Callable[[], None], timeout_s: float,
-                  log: Callable[[str], None], should_stop: Callable[[], bool] = lambda: False,
+                  log: Callable[[str], None], home: tuple[float, float], should_stop: Callable[[], bool] = lambda: False,
                   mode: int = GUIDED) -> float:
-    """Arm on the tow, wait for the EKF's GPS, release, switch to ``mode``; the wall time it took."""
+    """Arm on the tow, wait for the EKF's GPS, put home at sea level, release, switch to ``mode``;
+    the wall time it took.
+
+    ArduPlane sets its home where the first GPS fix finds the vehicle: here 30 m up on the tow.
+    ``home`` (lat, lon deg) at altitude 0 makes its relative altitude the height above the sea.
+    """
     from companion.link import mavlink
 
     started = time.monotonic()
@@ -88,6 +93,18 @@ def bring_up_json(conn: Any, recorder: ap.GcsRecorder, release: Callable[[], Non
         ap._check(deadline, should_stop, "ArduPlane's EKF did not start using GPS; last text: "
                   + " | ".join(recorder.statustext[-3:]))
         time.sleep(0.05)
+    next_try = 0.0
+    while True:
+        ap._check(deadline, should_stop, "ArduPlane did not take its home at sea level")
+        pos = recorder.get("GLOBAL_POSITION_INT")
+        if pos is not None and pos.lat != 0 and abs(pos.alt - pos.relative_alt) < 500:  # mm
+            break
+        if time.monotonic() >= next_try:
+            next_try = time.monotonic() + 0.5
+            conn.mav.command_long_send(sysid, compid, mavlink.MAV_CMD_DO_SET_HOME, 0, 0, 0, 0, 0,
+                                       home[0], home[1], 0.0)
+        time.sleep(0.05)
+    log(f"arduplane: home at sea level, relative altitude {pos.relative_alt / 1000.0:.1f} m")
     release()
     log(f"{RELEASED} at vehicle t = {recorder.vehicle_ms / 1000.0:.1f} s, {time.monotonic() - started:.1f} s "
         f"after start")
@@ -156,7 +173,7 @@ class Pair:
         self.recorder = ap.GcsRecorder(self.conn, self.workdir / ap.GCS_TLOG)
         self.recorder.start()
         return bring_up_json(self.conn, self.recorder, self.release, timeout_s, self.notes.append,
-                             should_stop=lambda: any(p.poll() is not None for p in self.procs.values()), mode=mode)
+                             (config["home"]["lat_deg"], config["home"]["lon_deg"]), should_stop=lambda: any(p.poll() is not None for p in self.procs.values()), mode=mode)
 
     def release(self) -> None:
         self.procs["bridge"].send_signal(signal.SIGUSR1)

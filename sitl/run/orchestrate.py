@@ -416,11 +416,28 @@ def fly_arduplane(scenario: Scenario, out_dir: Path,
     companion_yaml = out_dir / "companion.yaml"
     cfg = merge(companion_config(scenario), {"duration_s": scenario.duration_s})
     companion_yaml.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    vehicle = Child("arduplane", ap.argv(setup, instance), out_dir / "arduplane.log")
+    bridge = None
+    if v["model"] == "json":  # the JSBSim albatross in the scenario's shear, through ArduPilot's JSON backend
+        from sitl.bridge.config import load_config
+        from sitl.run import arduplane_json as apj
+
+        bridge_yaml = out_dir / "bridge.yaml"
+        bridge_yaml.write_text(yaml.safe_dump(merge(bridge_config(scenario), {"json": {"tow_s": v["tow_s"]}}),
+                                              sort_keys=False))
+        config = load_config(bridge_yaml, "jsbsim", scenario.wind_name)
+        bridge = Child("bridge", apj.bridge_argv(bridge_yaml, instance, scenario.wind_name,
+                                                 out_dir / "truth.csv", python), out_dir / "bridge.log")
+        vehicle = Child("arduplane", apj.argv_json(setup, instance, config["home"]["lat_deg"],
+                                                   config["home"]["lon_deg"], apj.heading_deg(scenario.initial.psi)),
+                        out_dir / "arduplane.log")
+    else:
+        vehicle = Child("arduplane", ap.argv(setup, instance), out_dir / "arduplane.log")
     companion = Child("companion", [python, "-m", "companion", "--connect", f"tcp:127.0.0.1:{port['companion']}",
                                     "--config", str(companion_yaml), "--tlog", str(tlog)],
                       out_dir / "companion.log")
     roles = {"arduplane": vehicle, "companion": companion}
+    if bridge is not None:
+        roles["bridge"] = bridge
     t = scenario.timeouts
     tail = TlogTail(tlog)
     started = time.monotonic()
@@ -430,6 +447,8 @@ def fly_arduplane(scenario: Scenario, out_dir: Path,
     conn = recorder = None
     try:
         try:
+            if bridge is not None:
+                start(bridge)
             start(vehicle, cwd=workdir)
         except OSError as err:
             raise _StartError(f"cannot start ArduPlane ({setup.binary}): {err.strerror or err}") from None
@@ -437,9 +456,18 @@ def fly_arduplane(scenario: Scenario, out_dir: Path,
             conn = ap.connect_tcp(port["gcs"], v["bring_up_timeout_s"])
             recorder = ap.GcsRecorder(conn, out_dir / ap.GCS_TLOG)
             recorder.start()
-            ap.bring_up(conn, recorder, v["takeoff_alt_m"], v["bring_up_timeout_s"], notes.append,
-                        should_stop=lambda: vehicle.proc.poll() is not None)
+            if bridge is not None:
+                apj.bring_up_json(conn, recorder, lambda: bridge.proc.send_signal(signal.SIGUSR1),
+                                  v["bring_up_timeout_s"], notes.append,
+                                  (config["home"]["lat_deg"], config["home"]["lon_deg"]),
+                                  should_stop=lambda: vehicle.proc.poll() is not None or bridge.proc.poll() is not None)
+            else:
+                ap.bring_up(conn, recorder, v["takeoff_alt_m"], v["bring_up_timeout_s"], notes.append,
+                            should_stop=lambda: vehicle.proc.poll() is not None)
         except (TimeoutError, KeyboardInterrupt) as err:
+            if bridge is not None and bridge.proc.poll() is not None:
+                raise _StartError(f"the JSON bridge {describe_exit(bridge.proc.returncode)} during bring-up; "
+                                  f"last output: {bridge.last_lines()}") from None
             if vehicle.proc.poll() is not None:
                 raise _StartError(f"ArduPlane {describe_exit(vehicle.proc.returncode)} during bring-up; "
                                   f"last output: {vehicle.last_lines()}") from None
@@ -461,11 +489,14 @@ def fly_arduplane(scenario: Scenario, out_dir: Path,
     finally:
         marks.setdefault("flight_end", time.monotonic())
         stop([companion], t["stop_s"])
+        if recorder is not None:
+            recorder.stop()
+            recorder = None
+        if bridge is not None:
+            stop([bridge], t["stop_s"])  # SIGTERM: it prints its summary (frames, real-time factor)
         if vehicle.proc is not None and vehicle.proc.poll() is None:
             vehicle.proc.kill()  # SIGKILL: it may ignore SIGTERM (shared/ardupilot/README.md)
             vehicle.proc.wait()
-        if recorder is not None:
-            recorder.stop()
         if conn is not None:
             conn.close()
     end = time.monotonic()

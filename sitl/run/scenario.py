@@ -167,6 +167,11 @@ def parse_scenario(data: Any, name: str, source: str) -> Scenario:
     s = validate(data, SCENARIO_SCHEMA, source=source)
     if s["plant"] is None and s["vehicle"]["kind"] == "bridge":
         raise ConfigError("plant", "missing required key (the bridge needs a plant)", source)
+    if s["vehicle"]["kind"] == "arduplane" and s["vehicle"]["model"] == "json":
+        # ArduPlane flies the bridge's JSBSim albatross through its servo outputs
+        if s["plant"] not in (None, "jsbsim"):
+            raise ConfigError("plant", f"vehicle.model json flies the jsbsim plant, got {s['plant']!r}", source)
+        s["plant"] = "jsbsim"
     case = load_case(s["case"]) if s["case"] is not None else None
 
     wind_name = s["wind"] or (case.wind_name if case else None)
