@@ -118,6 +118,11 @@ def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_bi
     # ArduPlane's attitude is the physics' (its clock is the physics' timestamps)
     offset, error = clock_offset(vt, roll, truth["t"], truth["roll"], search_s=2.0)
     assert abs(offset) < 0.1 and math.degrees(error) < 2.0, (offset, math.degrees(error))
+    from sitl.run.arduplane_json import interp
+
+    pitch_error = sum(abs(interp(truth["t"], truth["pitch"], t + offset) - m.pitch)
+                      for t, m in zip(vt, attitude)) / len(attitude)
+    assert math.degrees(pitch_error) < 2.0, math.degrees(pitch_error)  # no trim offset in the telemetry
     # the commanded bank is followed, fast, and the glider stays in the air
     rise = rise_time([t - offset for t in truth["t"]], truth["roll"], t_step, 0.0, math.radians(30.0))
     assert rise is not None and rise <= 1.0, rise

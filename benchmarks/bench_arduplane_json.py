@@ -1,0 +1,169 @@
+"""Real ArduPlane flying the JSON (JSBSim) albatross in the shear: bank step, attitude, WIND, speed.
+
+One flight per roll time constant (RLL2SRV_TCONST, set over the ground-station link
+after the release; albatross.parm's value last): the pair boots (``sitl.run.arduplane_json.Pair``),
+arms on the tow, releases 60 m up at 16 m/s heading North into the 7.8 m/s shear wind,
+goes to GUIDED, holds wings level 3 s and commands (roll-only SET_ATTITUDE_TARGET, 25 Hz)
+a 30 deg bank step for 4 s; the last flight then flies S-turns (+-30 deg every 5 s) for
+30 s so that ArduPlane's wind estimate can converge. Reported:
+
+- the 10-90 % rise time and the overshoot of the 30 deg step, on the physics' own roll
+  (the bridge's ``--record``) and on ArduPlane's ATTITUDE; the bar is 1 s;
+- how ArduPlane's ATTITUDE matches the physics (clock offset, mean |roll error|, |pitch error|),
+  and how its pitch follows TECS's demand (NAV_CONTROLLER_OUTPUT.nav_pitch);
+- ArduPlane's WIND message against the true wind at the glider: mean vector error over
+  the S-turns' last 15 s, and the lag that minimises it;
+- the real-time factor of the lockstep pair (bar 2x): the bridge's whole run (tow
+  included) and the GUIDED part alone (vehicle time over wall time).
+
+Skips (one line) without an ArduPlane binary ($ARDUPLANE_BINARY or ../shared/ardupilot/).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TCONSTS = (0.6, 0.3)  # the last is albatross.parm's
+STEP_DEG = 30.0
+
+
+def _binary() -> str | None:
+    from sitl.run.arduplane import BINARY_ENV
+
+    configured = os.environ.get(BINARY_ENV)
+    if configured:
+        return configured
+    shared = ROOT.parent / "shared" / "ardupilot" / "arduplane"
+    return str(shared) if shared.is_file() else None
+
+
+def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0) -> dict:
+    from companion.link import mavlink
+    from sitl.run.arduplane_check import read_messages
+    from sitl.run.arduplane_json import (Pair, clock_offset, interp, read_truth, rise_time,
+                                         wind_error)
+
+    cfg = {"initial": {"x": 0.0, "y": 0.0, "z": 60.0, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}}
+    pair = Pair(workdir, cfg, binary=binary)
+    out: dict = {"tconst": tconst}
+    try:
+        t0 = time.monotonic()
+        out["bring_up_wall_s"] = pair.start(timeout_s=60.0)
+        hb = pair.recorder.get("HEARTBEAT")
+        pair.conn.mav.param_set_send(hb.get_srcSystem(), hb.get_srcComponent(), b"RLL2SRV_TCONST", tconst,
+                                     mavlink.MAV_PARAM_TYPE_REAL32)
+        v0 = pair.recorder.vehicle_ms / 1000.0
+        w0 = time.monotonic()
+        pair.wait_vehicle_s(3.0, lambda: pair.send_roll(0.0))
+        t_step = pair.recorder.vehicle_ms / 1000.0
+        pair.wait_vehicle_s(4.0, lambda: pair.send_roll(math.radians(STEP_DEG)))
+        t_turns = pair.recorder.vehicle_ms / 1000.0
+        k = 0
+        while pair.recorder.vehicle_ms / 1000.0 < t_turns + s_turns_s:
+            sign = -1.0 if k % 2 == 0 else 1.0
+            pair.wait_vehicle_s(5.0, lambda: pair.send_roll(math.radians(sign * STEP_DEG)))
+            k += 1
+        v1 = pair.recorder.vehicle_ms / 1000.0
+        out["guided_rate"] = (v1 - v0) / (time.monotonic() - w0)
+        out["total_wall_s"] = time.monotonic() - t0
+    finally:
+        summary = pair.stop()
+    out["summary"] = summary
+    out["pair_rate"] = float(summary.split("rate=")[1].split("x_")[0]) if "rate=" in summary else math.nan
+    msgs = read_messages(workdir / "gcs.tlog", ("ATTITUDE", "WIND", "NAV_CONTROLLER_OUTPUT"))
+    att = [m for m in msgs if m.get_type() == "ATTITUDE" and m.time_boot_ms / 1e3 > v0]
+    vt = [m.time_boot_ms / 1e3 for m in att]
+    truth = read_truth(workdir / "truth.csv")
+    offset, roll_err = clock_offset(vt, [m.roll for m in att], truth["t"], truth["roll"], search_s=2.0)
+    pitch_err = sum(abs(interp(truth["t"], truth["pitch"], t + offset) - m.pitch) for t, m in zip(vt, att)) / len(att)
+    out.update(offset_s=offset, roll_err_deg=math.degrees(roll_err), pitch_err_deg=math.degrees(pitch_err))
+    target = math.radians(STEP_DEG)
+    tt = [t - offset for t in truth["t"]]
+    out["rise_truth_s"] = rise_time(tt, truth["roll"], t_step, 0.0, target)
+    out["rise_arduplane_s"] = rise_time(vt, [m.roll for m in att], t_step, 0.0, target)
+    window = [r for t, r in zip(tt, truth["roll"]) if t_step <= t <= t_step + 4.0]
+    out["overshoot_deg"] = math.degrees(max(window) - target)
+    out["settled_err_deg"] = math.degrees(abs(sum(window[-50:]) / len(window[-50:]) - target))
+    # pitch against TECS's demand while GUIDED
+    pitch, errs = None, []
+    for m in msgs:
+        if m.get_type() == "ATTITUDE":
+            pitch = math.degrees(m.pitch)
+        elif m.get_type() == "NAV_CONTROLLER_OUTPUT" and pitch is not None:
+            errs.append(abs(pitch - m.nav_pitch))
+    out["pitch_track_deg"] = sum(errs[-200:]) / len(errs[-200:]) if errs else math.nan
+    free = [z for z, towing in zip(truth["z_m"], truth["towing"]) if not towing]
+    out["z_range"] = (min(free), max(free))
+    if s_turns_s:
+        wind = [m for m in msgs if m.get_type() == "WIND" and m.get_srcComponent() == 1]
+        # WIND.direction: where the wind comes FROM (deg); the truth: where it blows TO
+        wt, wn, we = [], [], []
+        tlast = None
+        for m in msgs:
+            if m.get_type() == "ATTITUDE":
+                tlast = m.time_boot_ms / 1e3
+            elif m in wind and tlast is not None and tlast >= v1 - 15.0:
+                d = math.radians(m.direction)
+                wt.append(tlast)
+                wn.append(-m.speed * math.cos(d))
+                we.append(-m.speed * math.sin(d))
+        # convergence: from the GUIDED start, when the estimate comes within 0.5 m/s for good
+        series, tlast = [], None
+        for m in msgs:
+            if m.get_type() == "ATTITUDE":
+                tlast = m.time_boot_ms / 1e3
+            elif m in wind and tlast is not None and tlast >= v0:
+                d = math.radians(m.direction)
+                true_n = interp(truth["t"], truth["wind_north"], tlast + offset)
+                true_e = interp(truth["t"], truth["wind_east"], tlast + offset)
+                series.append((tlast, math.hypot(-m.speed * math.cos(d) - true_n, -m.speed * math.sin(d) - true_e)))
+        out["wind_err_at_guided"] = series[0][1] if series else math.nan
+        bad = [t for t, e in series if e > 0.5]
+        out["wind_converged_s"] = (bad[-1] - v0) if bad else 0.0
+        lags = [k * 0.5 for k in range(0, 21)]
+        errors = [wind_error(wt, wn, we, truth, offset, lag) for lag in lags]
+        best = min(range(len(lags)), key=lambda i: errors[i])
+        out.update(wind_err_mps=errors[0], wind_best_lag_s=lags[best], wind_err_at_lag_mps=errors[best],
+                   wind_last=(wn[-1], we[-1]) if wn else None,
+                   wind_true=(truth["wind_north"][-1], truth["wind_east"][-1]))
+    return out
+
+
+def main() -> list[str]:
+    binary = _binary()
+    if binary is None:
+        return ["skipped: no ArduPlane SITL binary ($ARDUPLANE_BINARY or ../shared/ardupilot/arduplane)"]
+    lines = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, tconst in enumerate(TCONSTS):
+            last = i == len(TCONSTS) - 1
+            r = flight(Path(tmp) / f"f{i}", binary, tconst, s_turns_s=30.0 if last else 0.0)
+            lines.append(f"RLL2SRV_TCONST {tconst:g}: {STEP_DEG:g} deg bank step rise (10-90 %) "
+                         f"{r['rise_truth_s']:.2f} s physics / {r['rise_arduplane_s']:.2f} s ArduPlane ATTITUDE "
+                         f"(bar 1 s), overshoot {r['overshoot_deg']:+.1f} deg, settled error {r['settled_err_deg']:.1f} deg")
+            lines.append(f"  ATTITUDE vs physics: clock offset {r['offset_s'] * 1e3:+.0f} ms, mean |roll error| "
+                         f"{r['roll_err_deg']:.2f} deg, |pitch error| {r['pitch_err_deg']:.2f} deg; pitch vs TECS "
+                         f"nav_pitch {r['pitch_track_deg']:.1f} deg; height {r['z_range'][0]:.1f}..{r['z_range'][1]:.1f} m")
+            lines.append(f"  real time: pair {r['pair_rate']:.1f}x (whole run, tow included; bar 2x), GUIDED part "
+                         f"{r['guided_rate']:.1f}x; bring-up {r['bring_up_wall_s']:.1f} s, whole flight "
+                         f"{r['total_wall_s']:.1f} s wall")
+            if last:
+                lines.append(f"  WIND (ArduPlane's estimate, last 15 s of 30 s S-turns) vs the true wind: mean "
+                             f"|error| {r['wind_err_mps']:.2f} m/s at lag 0, {r['wind_err_at_lag_mps']:.2f} m/s at "
+                             f"its best lag {r['wind_best_lag_s']:.1f} s; last estimate N {r['wind_last'][0]:+.2f} "
+                             f"E {r['wind_last'][1]:+.2f} m/s, true N {r['wind_true'][0]:+.2f} "
+                             f"E {r['wind_true'][1]:+.2f} m/s")
+                lines.append(f"  WIND convergence: |error| {r['wind_err_at_guided']:.2f} m/s at the GUIDED start, "
+                             f"within 0.5 m/s for good {r['wind_converged_s']:.1f} s after it (the wind is the "
+                             f"shear's constant top above 10 m: a lag behind a changing wind is not seen here)")
+    return lines
+
+
+if __name__ == "__main__":
+    for line in main():
+        print(line)
