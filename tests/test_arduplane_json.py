@@ -162,3 +162,21 @@ def test_sitl_run_flies_the_companion_on_arduplane_on_the_json_albatross(ardupla
     assert 10.0 < lo < hi < 32.0, (lo, hi)
     bridge = (out / "bridge.log").read_text()
     assert "bridge summary: mode=json" in bridge and "lost=0" in bridge
+
+
+@pytest.mark.parametrize("channel, rate", [(0, "p"), (1, "q"), (3, "r")])
+def test_arduplanes_positive_outputs_turn_the_model_its_way(channel, rate):
+    """SERVO1/2/4 above trim (ArduPlane's roll right, nose up, nose right): the JSBSim model's body
+    rate p, q, r grows against a flight with the surfaces neutral."""
+    deflected = list(NEUTRAL)
+    deflected[channel] = 1800
+    rates = []
+    for pwm in (NEUTRAL, tuple(deflected)):
+        physics = _physics(tow_s=0.0)
+        try:
+            for k in range(120):  # 0.3 s, the deflection from 0.15 s on
+                physics.answer(frame(k, pwm if k >= 60 else NEUTRAL))
+            rates.append(physics.truth()[rate])
+        finally:
+            physics.close()
+    assert rates[1] > rates[0] + 0.05, (rate, rates)
