@@ -6,7 +6,7 @@ channels, 29569 for 32), uint16 frame rate, uint32 frame count, then the PWM val
 (uint16, microseconds). The physics answers each with one JSON object on its own line,
 compact (ArduPilot's parser is strict about spaces), and ArduPilot advances one frame
 per answer: lockstep. This module only encodes and decodes; the process that runs the
-JSBSim albatross behind it is not written yet (docs/arduplane.md, 'Not done yet').
+JSBSim albatross behind it is ``sitl.bridge.json_loop`` (``python -m sitl bridge --json``).
 """
 
 from __future__ import annotations

@@ -10,6 +10,10 @@ its own tlog (``gcs.tlog``), which also covers the seconds after the companion h
 (ArduPlane's 3 s GUIDED attitude timeout). ArduPlane is stopped with SIGKILL, by its
 process id, as its README advises.
 
+With ``vehicle.model: json`` ArduPlane flies the project's JSBSim albatross instead, through
+ArduPilot's JSON backend and the bridge's ``--json`` mode (``sitl.run.arduplane_json``: no
+take-off, a tow and a release).
+
 The pure parts (resolving the configuration, choosing the instance, the command line)
 are functions; ``bring_up`` and ``GcsRecorder`` are the thin shell over pymavlink.
 """
