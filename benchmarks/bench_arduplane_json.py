@@ -42,7 +42,8 @@ def _binary() -> str | None:
     return str(shared) if shared.is_file() else None
 
 
-def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0) -> dict:
+def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0, params: dict | None = None) -> dict:
+    """One flight (see the module's docstring); ``params``: more ArduPlane parameters set after the release."""
     from companion.link import mavlink
     from sitl.run.arduplane_check import read_messages
     from sitl.run.arduplane_json import (Pair, clock_offset, interp, read_truth, rise_time,
@@ -55,8 +56,9 @@ def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0) ->
         t0 = time.monotonic()
         out["bring_up_wall_s"] = pair.start(timeout_s=60.0)
         hb = pair.recorder.get("HEARTBEAT")
-        pair.conn.mav.param_set_send(hb.get_srcSystem(), hb.get_srcComponent(), b"RLL2SRV_TCONST", tconst,
-                                     mavlink.MAV_PARAM_TYPE_REAL32)
+        for name, value in dict(params or {}, RLL2SRV_TCONST=tconst).items():
+            pair.conn.mav.param_set_send(hb.get_srcSystem(), hb.get_srcComponent(), name.encode(), value,
+                                         mavlink.MAV_PARAM_TYPE_REAL32)
         v0 = pair.recorder.vehicle_ms / 1000.0
         w0 = time.monotonic()
         pair.wait_vehicle_s(3.0, lambda: pair.send_roll(0.0))
@@ -97,6 +99,8 @@ def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0) ->
         elif m.get_type() == "NAV_CONTROLLER_OUTPUT" and pitch is not None:
             errs.append(abs(pitch - m.nav_pitch))
     out["pitch_track_deg"] = sum(errs[-200:]) / len(errs[-200:]) if errs else math.nan
+    turning = [abs(b) for t, b in zip(tt, truth["beta"]) if t >= t_step]
+    out["beta_mean_deg"], out["beta_max_deg"] = math.degrees(sum(turning) / len(turning)), math.degrees(max(turning))
     free = [z for z, towing in zip(truth["z_m"], truth["towing"]) if not towing]
     out["z_range"] = (min(free), max(free))
     if s_turns_s:
@@ -148,7 +152,8 @@ def main() -> list[str]:
                          f"(bar 1 s), overshoot {r['overshoot_deg']:+.1f} deg, settled error {r['settled_err_deg']:.1f} deg")
             lines.append(f"  ATTITUDE vs physics: clock offset {r['offset_s'] * 1e3:+.0f} ms, mean |roll error| "
                          f"{r['roll_err_deg']:.2f} deg, |pitch error| {r['pitch_err_deg']:.2f} deg; pitch vs TECS "
-                         f"nav_pitch {r['pitch_track_deg']:.1f} deg; height {r['z_range'][0]:.1f}..{r['z_range'][1]:.1f} m")
+                         f"nav_pitch {r['pitch_track_deg']:.1f} deg; height {r['z_range'][0]:.1f}..{r['z_range'][1]:.1f} m; "
+                         f"sideslip from the step on: mean |beta| {r['beta_mean_deg']:.1f} deg, max {r['beta_max_deg']:.1f} deg")
             lines.append(f"  real time: pair {r['pair_rate']:.1f}x (whole run, tow included; bar 2x), GUIDED part "
                          f"{r['guided_rate']:.1f}x; bring-up {r['bring_up_wall_s']:.1f} s, whole flight "
                          f"{r['total_wall_s']:.1f} s wall")

@@ -130,6 +130,9 @@ def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_bi
     assert final and all(abs(math.degrees(r) - 30.0) < 5.0 for r in final), [math.degrees(r) for r in final]
     free = [z for z, towing in zip(truth["z_m"], truth["towing"]) if not towing]
     assert free and min(free) > 15.0, min(free)
+    # the rudder mix keeps the turn coordinated (KFF_RDDRMIX 1.0: mean |beta| about 2.5 deg in S-turns)
+    beta = [abs(b) for t, b in zip(truth["t"], truth["beta"]) if t - offset >= t_step]
+    assert math.degrees(sum(beta) / len(beta)) < 6.0
     assert time.monotonic() - started < 40.0
 
 

@@ -201,12 +201,12 @@ class JsonPhysics:
             return {}
         if self.towing:
             s = self._tow_state
-            z, north, east, V = s.z, s.y + s.v_north * self.t, s.x + s.v_east * self.t, s.V
+            z, north, east, V, beta = s.z, s.y + s.v_north * self.t, s.x + s.v_east * self.t, s.V, 0.0
         else:
             s = self.plant.state()
-            z, north, east, V = s.z, s.y + self._offset[0], s.x + self._offset[1], s.V
+            z, north, east, V, beta = s.z, s.y + self._offset[0], s.x + self._offset[1], s.V, self.plant.sideslip
         return {"t": self.t, "towing": int(self.towing), "north_m": north, "east_m": east, "z_m": z,
-                "roll": s.roll, "pitch": s.pitch, "yaw": s.yaw, "p": s.p, "q": s.q, "r": s.r, "V": V,
+                "roll": s.roll, "pitch": s.pitch, "yaw": s.yaw, "p": s.p, "q": s.q, "r": s.r, "V": V, "alpha": s.alpha, "beta": beta, "CL": s.CL,
                 "v_north": s.v_north, "v_east": s.v_east, "v_down": 0.0 if self.towing else s.v_down,
                 "wind_north": s.wind_north, "wind_east": s.wind_east}
 
