@@ -4,15 +4,17 @@ One flight per roll time constant (RLL2SRV_TCONST, set over the ground-station l
 after the release; albatross.parm's value last): the pair boots (``sitl.run.arduplane_json.Pair``),
 arms on the tow, releases 60 m up at 16 m/s heading North into the 7.8 m/s shear wind,
 goes to GUIDED, holds wings level 3 s and commands (roll-only SET_ATTITUDE_TARGET, 25 Hz)
-a 30 deg bank step for 4 s; the last flight then flies S-turns (+-30 deg every 5 s) for
-30 s so that ArduPlane's wind estimate can converge. Reported:
+a 30 deg bank step for 4 s. The last flight starts 150 m up and then flies S-turns (+-30
+deg every 5 s) for 75 s, and 15 s after its release the shear halves (a wind_schedule
+event: W0 7.8 -> 3.9 m/s over 1 s). Reported:
 
 - the 10-90 % rise time and the overshoot of the 30 deg step, on the physics' own roll
   (the bridge's ``--record``) and on ArduPlane's ATTITUDE; the bar is 1 s;
 - how ArduPlane's ATTITUDE matches the physics (clock offset, mean |roll error|, |pitch error|),
-  and how its pitch follows TECS's demand (NAV_CONTROLLER_OUTPUT.nav_pitch);
-- ArduPlane's WIND message against the true wind at the glider: mean vector error over
-  the S-turns' last 15 s, and the lag that minimises it;
+  how its pitch follows TECS's demand (NAV_CONTROLLER_OUTPUT.nav_pitch), and the sideslip;
+- ArduPlane's WIND message against the true wind at the glider: the error before the
+  change, how long the estimate takes to cover 63 % and 90 % of it, the error over the
+  last 15 s and the lag that minimises it;
 - the real-time factor of the lockstep pair (bar 2x): the bridge's whole run (tow
   included) and the GUIDED part alone (vehicle time over wall time).
 
@@ -42,14 +44,22 @@ def _binary() -> str | None:
     return str(shared) if shared.is_file() else None
 
 
-def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0, params: dict | None = None) -> dict:
-    """One flight (see the module's docstring); ``params``: more ArduPlane parameters set after the release."""
+S_TURNS_S = 75.0
+WIND_CHANGE = {"at_s": 15.0, "over_s": 1.0, "W0": 3.9}  # plant time (from the release): the shear halves
+
+
+def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0, params: dict | None = None,
+           wind_change: dict | None = None, z: float = 60.0) -> dict:
+    """One flight (see the module's docstring); ``params``: more ArduPlane parameters set after the release;
+    ``wind_change``: a wind_schedule event (its at_s counts from the release)."""
     from companion.link import mavlink
     from sitl.run.arduplane_check import read_messages
     from sitl.run.arduplane_json import (Pair, clock_offset, interp, read_truth, rise_time,
                                          wind_error)
 
-    cfg = {"initial": {"x": 0.0, "y": 0.0, "z": 60.0, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}}
+    cfg = {"initial": {"x": 0.0, "y": 0.0, "z": z, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}}
+    if wind_change is not None:
+        cfg["wind_schedule"] = {"from_deg": 0.0, "events": [wind_change]}
     pair = Pair(workdir, cfg, binary=binary)
     out: dict = {"tconst": tconst}
     try:
@@ -127,6 +137,26 @@ def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0, pa
                 true_e = interp(truth["t"], truth["wind_east"], tlast + offset)
                 series.append((tlast, math.hypot(-m.speed * math.cos(d) - true_n, -m.speed * math.sin(d) - true_e)))
         out["wind_err_at_guided"] = series[0][1] if series else math.nan
+        if wind_change is not None:
+            # the estimate's response to the change: the time from the true wind's mid-change to
+            # the estimate covering 63 % (and 90 %) of it
+            released = truth["t"][truth["towing"].index(0.0)]
+            t_change = released + wind_change["at_s"] + wind_change["over_s"] / 2 - offset  # vehicle time
+            old_w, new_w = 7.8, wind_change["W0"]
+            speeds = []
+            tlast = None
+            for m in msgs:
+                if m.get_type() == "ATTITUDE":
+                    tlast = m.time_boot_ms / 1e3
+                elif m in wind and tlast is not None and tlast >= t_change:
+                    speeds.append((tlast, m.speed))
+            for frac, key in ((0.63, "wind_t63_s"), (0.9, "wind_t90_s")):
+                hit = next((t for t, v in speeds if (old_w - v) >= frac * (old_w - new_w)), None)
+                out[key] = None if hit is None else hit - t_change
+            before = [e for t, e in series if t_change - 6.0 <= t < t_change - 1.0]
+            out["wind_err_before_change"] = sum(before) / len(before) if before else math.nan
+            out["wind_err_after_change"] = sum(e for t, e in series if t >= t_change + 8.0) / max(
+                1, sum(1 for t, e in series if t >= t_change + 8.0))
         bad = [t for t, e in series if e > 0.5]
         out["wind_converged_s"] = (bad[-1] - v0) if bad else 0.0
         lags = [k * 0.5 for k in range(0, 21)]
@@ -138,6 +168,10 @@ def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0, pa
     return out
 
 
+def _s(value: float | None) -> str:
+    return "never (in the flight)" if value is None else f"{value:.1f} s"
+
+
 def main() -> list[str]:
     binary = _binary()
     if binary is None:
@@ -146,7 +180,8 @@ def main() -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
         for i, tconst in enumerate(TCONSTS):
             last = i == len(TCONSTS) - 1
-            r = flight(Path(tmp) / f"f{i}", binary, tconst, s_turns_s=30.0 if last else 0.0)
+            r = flight(Path(tmp) / f"f{i}", binary, tconst, s_turns_s=S_TURNS_S if last else 0.0,
+                       wind_change=WIND_CHANGE if last else None, z=150.0 if last else 60.0)
             lines.append(f"RLL2SRV_TCONST {tconst:g}: {STEP_DEG:g} deg bank step rise (10-90 %) "
                          f"{r['rise_truth_s']:.2f} s physics / {r['rise_arduplane_s']:.2f} s ArduPlane ATTITUDE "
                          f"(bar 1 s), overshoot {r['overshoot_deg']:+.1f} deg, settled error {r['settled_err_deg']:.1f} deg")
@@ -158,14 +193,19 @@ def main() -> list[str]:
                          f"{r['guided_rate']:.1f}x; bring-up {r['bring_up_wall_s']:.1f} s, whole flight "
                          f"{r['total_wall_s']:.1f} s wall")
             if last:
-                lines.append(f"  WIND (ArduPlane's estimate, last 15 s of 30 s S-turns) vs the true wind: mean "
+                lines.append(f"  WIND (ArduPlane's estimate, last 15 s of {S_TURNS_S:g} s S-turns) vs the true wind: mean "
                              f"|error| {r['wind_err_mps']:.2f} m/s at lag 0, {r['wind_err_at_lag_mps']:.2f} m/s at "
                              f"its best lag {r['wind_best_lag_s']:.1f} s; last estimate N {r['wind_last'][0]:+.2f} "
                              f"E {r['wind_last'][1]:+.2f} m/s, true N {r['wind_true'][0]:+.2f} "
                              f"E {r['wind_true'][1]:+.2f} m/s")
-                lines.append(f"  WIND convergence: |error| {r['wind_err_at_guided']:.2f} m/s at the GUIDED start, "
-                             f"within 0.5 m/s for good {r['wind_converged_s']:.1f} s after it (the wind is the "
-                             f"shear's constant top above 10 m: a lag behind a changing wind is not seen here)")
+                lines.append(f"  WIND after the shear halves (W0 7.8 -> {WIND_CHANGE['W0']:g} m/s over "
+                             f"{WIND_CHANGE['over_s']:g} s, {WIND_CHANGE['at_s']:g} s after the release): 63 % of the "
+                             f"change in {_s(r['wind_t63_s'])}, 90 % in {_s(r['wind_t90_s'])}; mean |error| "
+                             f"{r['wind_err_before_change']:.2f} m/s before, {r['wind_err_after_change']:.2f} m/s from "
+                             f"8 s after")
+                lines.append(f"  WIND at the GUIDED start (after the 20 s tow into the wind): |error| "
+                             f"{r['wind_err_at_guided']:.2f} m/s; last time above 0.5 m/s: "
+                             f"{r['wind_converged_s']:.1f} s after the GUIDED start")
     return lines
 
 
