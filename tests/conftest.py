@@ -39,4 +39,8 @@ def arduplane_binary(monkeypatch):
         monkeypatch.setenv(BINARY_ENV, configured)
     if not os.access(configured, os.X_OK):
         pytest.skip(f"${BINARY_ENV}={configured} is not an executable file")
-    return Path(configured)
+    # absolute: the tests start it in their own working directories (a relative
+    # $ARDUPLANE_BINARY, as docs/arduplane.md exports it, would not be found there)
+    resolved = Path(configured).resolve()
+    monkeypatch.setenv(BINARY_ENV, str(resolved))
+    return resolved

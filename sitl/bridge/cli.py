@@ -34,7 +34,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "with its time_boot_ms arrives (or lockstep.timeout_s passes: a missed frame); "
                              "without it the bridge runs in real time and never waits for setpoints")
     parser.add_argument("--duration", type=float, default=None, metavar="S",
-                        help="end after S seconds of simulated time (none: run until ditched or stopped)")
+                        help="end after S seconds of simulated time (none: run until ditched or stopped; "
+                             "with --json: S seconds of free flight after the release)")
     parser.add_argument("--config", default=None, metavar="FILE",
                         help="YAML file merged over sitl/bridge/default.yaml (initial state, wind, rates, "
                              "timeouts, parameters)")
