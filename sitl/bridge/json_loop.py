@@ -10,8 +10,10 @@ ArduPlane's SERVO1, 2, 4; the throttle, SERVO3, is ignored: there is no motor) b
 the model's surface commands (``fcs/*-cmd-rad``, JSBSim's 20 ms servo lag and rate limit
 act on them), the project's wind (``sitl.bridge.plants.make_wind_from_config`` and the
 config's air, exactly as the bridge flies it) is set at the glider's height, and JSBSim
-advances one frame time step ``1 / frame_rate``. The bridge's own bank and CL loops are
-off. A repeated frame (same ``frame_count``: ArduPilot re-sends after 1 s without an
+advances one physics step, ``1 / json.rate_hz`` (400 Hz; null: the frame rate of
+ArduPilot's first packet). ArduPilot takes its clock and its frame rate from the answers'
+timestamps, so that step is the pair's; the packets' ``frame_rate`` is only ArduPilot's
+request (its SIM_RATE_HZ). The bridge's own bank and CL loops are off. A repeated frame (same ``frame_count``: ArduPilot re-sends after 1 s without an
 answer) gets the same answer again, without a step.
 
 Start in flight: the glider is built at the config's ``initial`` state, with the lift
@@ -96,8 +98,8 @@ def gravity_specific_force(roll: float, pitch: float) -> tuple[float, float, flo
 class JsonPhysics:
     """The glider behind ArduPilot's JSON backend: ``answer(frame)`` steps it and returns the line.
 
-    The plant is built at the first frame, with the frame's time step (``1 / frame_rate``).
-    ``make_plant(initial, dt, CL)`` builds it (``sitl.plants.jsbsim_glider.JSBSimGlider`` with
+    The plant is built at the first frame, with the step ``1 / json.rate_hz`` (or the first
+    frame's rate). ``make_plant(initial, dt, CL)`` builds it (``sitl.plants.jsbsim_glider.JSBSimGlider`` with
     the config's wind and air).
     """
 
