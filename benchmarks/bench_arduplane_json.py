@@ -15,6 +15,8 @@ event: W0 7.8 -> 3.9 m/s over 1 s). Reported:
 - ArduPlane's WIND message against the true wind at the glider: the error before the
   change, how long the estimate takes to cover 63 % and 90 % of it, the error over the
   last 15 s and the lag that minimises it;
+- a third flight, released 14 m up, glides down through the shear layer into the sea:
+  ArduPlane's WIND when the true wind at the glider has gone;
 - the real-time factor of the lockstep pair (bar 2x): the bridge's whole run (tow
   included) and the GUIDED part alone (vehicle time over wall time).
 
@@ -168,6 +170,39 @@ def flight(workdir: Path, binary: str, tconst: float, s_turns_s: float = 0.0, pa
     return out
 
 
+def layer_crossing(workdir: Path, binary: str, z: float = 14.0) -> dict:
+    """Released 14 m up heading into the wind, GUIDED wings level: TECS glides down through the
+    shear layer (zm 5 m) into the sea. ArduPlane's WIND speed against the true wind at the glider."""
+    from sitl.run.arduplane_check import read_messages
+    from sitl.run.arduplane_json import Pair, interp, read_truth
+
+    cfg = {"initial": {"x": 0.0, "y": 0.0, "z": z, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}}
+    pair = Pair(workdir, cfg, binary=binary)
+    try:
+        pair.start(timeout_s=60.0)
+        pair.wait_vehicle_s(20.0, lambda: pair.send_roll(0.0))
+    finally:
+        summary = pair.stop()
+    truth = read_truth(workdir / "truth.csv")
+    ditched = summary.split("ditched_at_s=")[1].split()[0] if "ditched_at_s=" in summary else "none"
+    W0 = -truth["wind_north"][0]
+    t90 = next(t for t, w in zip(truth["t"], truth["wind_north"]) if -w < 0.9 * W0)
+    t10 = next((t for t, w in zip(truth["t"], truth["wind_north"]) if -w < 0.1 * W0), None)
+    tl, est = None, []
+    for m in read_messages(workdir / "gcs.tlog", ("ATTITUDE", "WIND")):
+        if m.get_type() == "ATTITUDE":
+            tl = m.time_boot_ms / 1e3
+        elif m.get_type() == "WIND" and tl is not None:
+            est.append((tl, m.speed))
+    at = t10 if t10 is not None else truth["t"][-1]
+    estimate = min(est, key=lambda e: abs(e[0] - at))[1]
+    return {"cross_s": None if t10 is None else t10 - t90, "z90": interp(truth["t"], truth["z_m"], t90),
+            "z10": None if t10 is None else interp(truth["t"], truth["z_m"], t10), "W0": W0,
+            "estimate_at_t10": estimate, "ditched_at_s": ditched,
+            "V_before": interp(truth["t"], truth["V"], t90), "V_min": min(truth["V"][truth["t"].index(
+                next(t for t in truth["t"] if t >= t90)):])}
+
+
 def _s(value: float | None) -> str:
     return "never (in the flight)" if value is None else f"{value:.1f} s"
 
@@ -206,6 +241,12 @@ def main() -> list[str]:
                 lines.append(f"  WIND at the GUIDED start (after the 20 s tow into the wind): |error| "
                              f"{r['wind_err_at_guided']:.2f} m/s; last time above 0.5 m/s: "
                              f"{r['wind_converged_s']:.1f} s after the GUIDED start")
+        r = layer_crossing(Path(tmp) / "layer", binary)
+        lines.append(f"crossing the shear layer (released 14 m up into the wind, GUIDED wings level): the true wind "
+                     f"fell from 90 % to 10 % of {r['W0']:.1f} m/s in {_s(r['cross_s'])} (z {r['z90']:.1f} -> "
+                     f"{r['z10']:.1f} m); ArduPlane's WIND then still said {r['estimate_at_t10']:.2f} m/s; airspeed "
+                     f"{r['V_before']:.1f} -> {r['V_min']:.1f} m/s through the layer; the sea at t = "
+                     f"{r['ditched_at_s']} s")
     return lines
 
 
