@@ -27,6 +27,7 @@ from typing import Any, Callable, TextIO
 from companion.controllers import ObjectiveESC, build_controller, needs_wind
 from companion.link import LINK_REASONS, LinkError, VehicleLink, mavlink, mavutil
 from companion.objective import total_energy
+from companion.pitch import PitchSetpoint
 from companion.signing import SIGNING_REASONS, wire_protocol
 from companion.safety import Envelope, EnvelopeLimits
 from companion.telemetry import Telemetry
@@ -140,6 +141,8 @@ class Companion:
         # after the step that closed it, because controller.last_cycle only holds the newest
         self._cycle_summaries: dict[int, Any] = {}
         self.envelope = Envelope(EnvelopeLimits.from_config(config["envelope"]))
+        self.pitch = PitchSetpoint.from_config(config["setpoint"]["pitch"])  # None: roll only
+        self.pitch_range = [math.inf, -math.inf]
         self.esc_clock = EscClock(self.dt, tel["max_catch_up_steps"])
         self.rate = RateMonitor(tel["rate_window_s"])
         self.rate_slow = False
@@ -234,8 +237,14 @@ class Companion:
             self.link.set_mode("GUIDED", lambda result: self.log(
                 f"GUIDED requested: {'no COMMAND_ACK, sent SET_MODE' if result is None else f'ack result {result}'}"))
 
-    def _send(self, time_boot_ms: int, bank_rad: float) -> None:
-        self.link.send_bank_setpoint(time_boot_ms, bank_rad)
+    def _send(self, time_boot_ms: int, bank_rad: float, sample: Telemetry | None = None) -> None:
+        sample = sample or self.last_sample
+        if self.pitch is not None and sample is not None:  # opt-in: hold CL by the pitch (companion/pitch.py)
+            pitch = self.pitch.pitch(sample.V, sample.gamma, sample.phi)
+            self.link.send_attitude_setpoint(time_boot_ms, bank_rad, pitch)
+            self.pitch_range = [min(self.pitch_range[0], pitch), max(self.pitch_range[1], pitch)]
+        else:
+            self.link.send_bank_setpoint(time_boot_ms, bank_rad)
         self.setpoints += 1
         self.last_setpoint = bank_rad
         self.setpoint_range = [min(self.setpoint_range[0], bank_rad), max(self.setpoint_range[1], bank_rad)]
@@ -268,7 +277,7 @@ class Companion:
             if decision.phi_hat_hold is not None:
                 controller.hold(decision.phi_hat_hold)
         if not self.envelope.holding_setpoints:  # link_quality with action stop: the vehicle's timeout applies
-            self._send(frame.time_boot_ms, decision.bank_setpoint_rad)
+            self._send(frame.time_boot_ms, decision.bank_setpoint_rad, sample)
         self._log_cycles(frame.time_boot_ms)
         self._log_interventions()
         self._record(sample)
@@ -453,4 +462,6 @@ class Companion:
                 f"esc_retimes={self.retimes} "
                 f"interventions: {guards} "
                 f"e0={e[0]:.3f} e_end={e[1]:.3f} e_min={e[2]:.3f} e_max={e[3]:.3f} "
-                f"phi_sp_range={_deg(lo)}..{_deg(hi)}")
+                f"phi_sp_range={_deg(lo)}..{_deg(hi)}"
+                + (f" pitch_sp_range={_deg(self.pitch_range[0])}..{_deg(self.pitch_range[1])}"
+                   if self.pitch is not None and self.setpoints else ""))

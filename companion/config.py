@@ -12,6 +12,7 @@ from typing import Any
 
 from pymavlink import mavutil
 
+from companion.pitch import SETPOINT_SCHEMA
 from companion.controllers import CONTROLLER_SCHEMA, load_preset, validate_controller
 from companion.schema import ConfigError, Field, load_yaml, merge, validate
 
@@ -108,6 +109,7 @@ COMPANION_SCHEMA = {
     "envelope": ENVELOPE_SCHEMA,
     "link": LINK_SCHEMA,
     "log": LOG_SCHEMA,
+    "setpoint": SETPOINT_SCHEMA,
     "duration_s": Field(float, default=None, minimum=0.0, doc="stop after this much vehicle time"),
 }
 

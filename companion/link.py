@@ -32,7 +32,7 @@ if mavutil.mavlink.WIRE_PROTOCOL_VERSION != "2.0":  # pymavlink was imported ear
     os.environ["MAVLINK20"] = "1"
     mavutil.set_dialect("ardupilotmega")
 
-from companion.telemetry import roll_from_bank, roll_quaternion  # noqa: E402
+from companion.telemetry import roll_from_bank, roll_pitch_quaternion, roll_quaternion  # noqa: E402
 from companion.tlog import TlogWriter  # noqa: E402
 
 mavlink = mavutil.mavlink
@@ -40,6 +40,9 @@ mavlink = mavutil.mavlink
 #: SET_ATTITUDE_TARGET type_mask: ArduPlane reads roll from the quaternion, pitch and
 #: throttle stay with the vehicle (DESIGN.md; 0b11000110).
 ROLL_ONLY_TYPE_MASK = 0b11000110
+#: The opt-in roll-and-pitch setpoint (``setpoint.pitch``, companion/pitch.py): ArduPlane
+#: reads roll and pitch from the quaternion, yaw and throttle stay with it (0b11000100).
+ROLL_PITCH_TYPE_MASK = 0b11000100
 
 #: What the companion needs (and NAV_CONTROLLER_OUTPUT for the log: command vs response).
 STREAMED_MESSAGES = {
@@ -459,6 +462,13 @@ class VehicleLink:
         self.conn.mav.set_attitude_target_send(
             time_boot_ms, self.target_system, self.target_component, ROLL_ONLY_TYPE_MASK,
             roll_quaternion(roll_from_bank(bank_rad)), 0.0, 0.0, 0.0, 0.0)
+
+    def send_attitude_setpoint(self, time_boot_ms: int, bank_rad: float, pitch_rad: float) -> None:
+        """SET_ATTITUDE_TARGET for bank ``bank_rad`` (NED roll = -bank) and pitch ``pitch_rad`` (nose up),
+        yaw 0 and ignored (``ROLL_PITCH_TYPE_MASK``)."""
+        self.conn.mav.set_attitude_target_send(
+            time_boot_ms, self.target_system, self.target_component, ROLL_PITCH_TYPE_MASK,
+            roll_pitch_quaternion(roll_from_bank(bank_rad), pitch_rad), 0.0, 0.0, 0.0, 0.0)
 
     def send_named_value(self, time_boot_ms: int, name: str, value: float) -> None:
         """NAMED_VALUE_FLOAT (name up to 10 characters): what the controller adapted, for the log."""

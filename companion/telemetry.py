@@ -74,6 +74,13 @@ def roll_quaternion(roll_rad: float) -> list[float]:
     return [math.cos(roll_rad / 2.0), math.sin(roll_rad / 2.0), 0.0, 0.0]
 
 
+def roll_pitch_quaternion(roll_rad: float, pitch_rad: float) -> list[float]:
+    """The quaternion (w, x, y, z) of NED Euler roll and pitch, yaw 0 (body 3-2-1)."""
+    cr, sr = math.cos(roll_rad / 2.0), math.sin(roll_rad / 2.0)
+    cp, sp = math.cos(pitch_rad / 2.0), math.sin(pitch_rad / 2.0)
+    return [cr * cp, sr * cp, cr * sp, -sr * sp]
+
+
 def roll_from_quaternion(w: float, x: float, y: float, z: float) -> float:
     """Euler roll (rad) of a unit quaternion (w, x, y, z), NED body 3-2-1 convention."""
     return math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
