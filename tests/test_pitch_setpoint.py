@@ -96,3 +96,22 @@ def test_roll_pitch_quaternion_round_trips():
     assert math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)) == pytest.approx(0.7)
     assert math.asin(2 * (w * y - z * x)) == pytest.approx(-0.3)
     assert math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_vehicle_params_are_checked_and_only_for_the_json_pair():
+    from companion.schema import ConfigError
+    from sitl.run.arduplane import check_params
+    from sitl.run.scenario import load_scenario, parse_scenario
+
+    assert check_params({"PTCH2SRV_TCONST": 0.2, "TECS_SPDWEIGHT": 2}) == {"PTCH2SRV_TCONST": 0.2,
+                                                                           "TECS_SPDWEIGHT": 2.0}
+    with pytest.raises(ConfigError, match="vehicle.params.ptch"):
+        check_params({"ptch": 1.0})
+    with pytest.raises(ConfigError, match="vehicle.params.PTCH2SRV_TCONST"):
+        check_params({"PTCH2SRV_TCONST": "fast"})
+    soar = load_scenario("arduplane-json-soar")
+    assert soar.vehicle["params"] == {} and soar.initial.z == 18.0
+    with pytest.raises(ConfigError, match="vehicle.params"):
+        parse_scenario({"plant": "jsbsim", "wind": "logistic", "initial": {"x": 0, "y": 0, "z": 8, "V": 16,
+                        "gamma": 0, "psi": 0}, "companion": {"preset": "soar"}, "duration_s": 5.0, "vehicle": {"params": {"X": 1}}},
+                       "t", "t")

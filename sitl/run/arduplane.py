@@ -59,7 +59,24 @@ VEHICLE_SCHEMA = {
                      doc="simulated seconds the ground station keeps recording after the companion stops"),
     "bring_up_timeout_s": Field(float, default=90.0, minimum=1.0,
                                 doc="wall time allowed for boot, GPS/EKF, arming and the climb"),
+    "params": Field(dict, default=None,
+                    doc="json: ArduPlane parameters (NAME: number) set over the ground-station link on the tow, "
+                        "each confirmed by its PARAM_VALUE, before the release"),
 }
+
+
+def check_params(params: Any, source: str | None = None) -> dict[str, float]:
+    """``vehicle.params`` as NAME -> float (ArduPilot's names: upper case, at most 16 characters)."""
+    out: dict[str, float] = {}
+    for name, value in (params or {}).items():
+        key = f"vehicle.params.{name}"
+        if not (isinstance(name, str) and 0 < len(name) <= 16 and name == name.upper()
+                and name.replace("_", "").isalnum()):
+            raise ConfigError(key, "not an ArduPilot parameter name (upper case, at most 16 characters)", source)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(key, f"expected a number, got {value!r}", source)
+        out[name] = float(value)
+    return out
 
 
 class NotConfigured(ConfigError):
@@ -155,6 +172,7 @@ class GcsRecorder(threading.Thread):
         self.latest: dict[str, Any] = {}
         self.vehicle_ms = 0
         self.statustext: list[str] = []
+        self.params: dict[str, float] = {}  # PARAM_VALUEs seen
         self._halt = threading.Event()
         self.lock = threading.Lock()
 
@@ -174,6 +192,8 @@ class GcsRecorder(threading.Thread):
                     self.vehicle_ms = max(self.vehicle_ms, msg.time_boot_ms)
                 if msg.get_type() == "STATUSTEXT":
                     self.statustext.append(msg.text)
+                elif msg.get_type() == "PARAM_VALUE":
+                    self.params[msg.param_id] = msg.param_value
 
     def get(self, kind: str) -> Any:
         with self.lock:

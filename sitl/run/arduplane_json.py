@@ -59,9 +59,9 @@ def heading_deg(psi: float) -> float:
 
 def bring_up_json(conn: Any, recorder: ap.GcsRecorder, release: Callable[[], None], timeout_s: float,
                   log: Callable[[str], None], home: tuple[float, float], should_stop: Callable[[], bool] = lambda: False,
-                  mode: int = GUIDED) -> float:
-    """Arm on the tow, wait for the EKF's GPS, put home at sea level, release, switch to ``mode``;
-    the wall time it took.
+                  mode: int = GUIDED, params: dict[str, float] | None = None) -> float:
+    """Arm on the tow, wait for the EKF's GPS, put home at sea level, set ``params`` (each until its
+    PARAM_VALUE says so), release, switch to ``mode``; the wall time it took.
 
     ArduPlane sets its home where the first GPS fix finds the vehicle: here 30 m up on the tow.
     ``home`` (lat, lon deg) at altitude 0 makes its relative altitude the height above the sea.
@@ -105,6 +105,9 @@ def bring_up_json(conn: Any, recorder: ap.GcsRecorder, release: Callable[[], Non
                                        home[0], home[1], 0.0)
         time.sleep(0.05)
     log(f"arduplane: home at sea level, relative altitude {pos.relative_alt / 1000.0:.1f} m")
+    if params:
+        set_params(conn, recorder, sysid, compid, params, deadline, should_stop)
+        log("arduplane: set " + ", ".join(f"{k} {v:g}" for k, v in params.items()))
     release()
     log(f"{RELEASED} at vehicle t = {recorder.vehicle_ms / 1000.0:.1f} s, {time.monotonic() - started:.1f} s "
         f"after start")
@@ -123,6 +126,26 @@ def bring_up_json(conn: Any, recorder: ap.GcsRecorder, release: Callable[[], Non
     log(f"{ap.AIRBORNE} (JSON albatross) in mode {mode} after {wall:.1f} s (vehicle t = "
         f"{recorder.vehicle_ms / 1000.0:.1f} s)")
     return wall
+
+
+def set_params(conn: Any, recorder: ap.GcsRecorder, sysid: int, compid: int, params: dict[str, float],
+               deadline: float, should_stop: Callable[[], bool] = lambda: False) -> None:
+    """PARAM_SET each, re-sent every 0.5 s until ArduPlane's PARAM_VALUE echoes the value."""
+    from companion.link import mavlink
+
+    pending = dict(params)
+    next_try = 0.0
+    while pending:
+        ap._check(deadline, should_stop, f"ArduPlane did not confirm the parameters {', '.join(pending)}")
+        if time.monotonic() >= next_try:
+            next_try = time.monotonic() + 0.5
+            for name, value in pending.items():
+                conn.mav.param_set_send(sysid, compid, name.encode(), value, mavlink.MAV_PARAM_TYPE_REAL32)
+        time.sleep(0.05)
+        for name in list(pending):
+            got = recorder.params.get(name)
+            if got is not None and abs(got - pending[name]) <= 1e-4 * max(1.0, abs(pending[name])):
+                del pending[name]
 
 
 @dataclass
@@ -286,4 +309,34 @@ def wind_error(vehicle_t: Sequence[float], wind_n: Sequence[float], wind_e: Sequ
         if truth["t"][0] <= at <= truth["t"][-1]:
             errs.append(math.hypot(n - interp(truth["t"], truth["wind_north"], at),
                                    e - interp(truth["t"], truth["wind_east"], at)))
+    return sum(errs) / len(errs) if errs else math.nan
+
+
+def cl_tracking(truth: dict[str, list[float]], target: Callable[[float], float], t_from: float,
+                t_to: float) -> dict[str, float]:
+    """The flown CL (the physics' record) against ``target(V)`` over ``t_from <= t <= t_to`` (physics s):
+    mean error (flown - target), mean |error|, the share of samples within 0.2, the mean CL flown."""
+    errs, cls = [], []
+    for t, V, CL, towing in zip(truth["t"], truth["V"], truth["CL"], truth["towing"]):
+        if t_from <= t <= t_to and not towing:
+            errs.append(CL - target(V))
+            cls.append(CL)
+    n = len(errs)
+    if not n:
+        return {"n": 0, "bias": math.nan, "mean_abs": math.nan, "within_0.2": math.nan, "CL_mean": math.nan}
+    return {"n": n, "bias": sum(errs) / n, "mean_abs": sum(abs(e) for e in errs) / n,
+            "within_0.2": sum(abs(e) <= 0.2 for e in errs) / n, "CL_mean": sum(cls) / n}
+
+
+def pitch_tracking(messages: Sequence[Any], t_from: float, t_to: float) -> float:
+    """Mean |ATTITUDE.pitch - the pitch of the latest SET_ATTITUDE_TARGET| (rad) over the window
+    (vehicle s; the companion's tlog: the setpoints it sent and the telemetry it read)."""
+    sp = None
+    errs = []
+    for m in messages:
+        if m.get_type() == "SET_ATTITUDE_TARGET":
+            w, x, y, z = m.q
+            sp = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+        elif m.get_type() == "ATTITUDE" and sp is not None and t_from <= m.time_boot_ms / 1000.0 <= t_to:
+            errs.append(abs(m.pitch - sp))
     return sum(errs) / len(errs) if errs else math.nan

@@ -460,7 +460,8 @@ def fly_arduplane(scenario: Scenario, out_dir: Path,
                 apj.bring_up_json(conn, recorder, lambda: bridge.proc.send_signal(signal.SIGUSR1),
                                   v["bring_up_timeout_s"], notes.append,
                                   (config["home"]["lat_deg"], config["home"]["lon_deg"]),
-                                  should_stop=lambda: vehicle.proc.poll() is not None or bridge.proc.poll() is not None)
+                                  should_stop=lambda: vehicle.proc.poll() is not None or bridge.proc.poll() is not None,
+                                  params=v.get("params"))
             else:
                 ap.bring_up(conn, recorder, v["takeoff_alt_m"], v["bring_up_timeout_s"], notes.append,
                             should_stop=lambda: vehicle.proc.poll() is not None)

@@ -20,7 +20,7 @@ from companion.schema import ConfigError, Field, load_yaml, merge, validate
 from sitl.paper.cases import CASE_NUMBERS, INITIAL_SCHEMA, load_case
 from sitl.plants.base import InitialState
 from sitl.bridge.config import WORLD_SECTIONS
-from sitl.run.arduplane import VEHICLE_SCHEMA
+from sitl.run.arduplane import VEHICLE_SCHEMA, check_params
 from sitl.shipped import ShippedFiles
 from sitl.wind import PROFILES, make_wind
 
@@ -170,6 +170,9 @@ def parse_scenario(data: Any, name: str, source: str) -> Scenario:
         if s["plant"] not in (None, "jsbsim"):
             raise ConfigError("plant", f"vehicle.model json flies the jsbsim plant, got {s['plant']!r}", source)
         s["plant"] = "jsbsim"
+    s["vehicle"]["params"] = check_params(s["vehicle"]["params"], source)
+    if s["vehicle"]["params"] and not (s["vehicle"]["kind"] == "arduplane" and s["vehicle"]["model"] == "json"):
+        raise ConfigError("vehicle.params", "only with vehicle kind arduplane, model json", source)
     case = load_case(s["case"]) if s["case"] is not None else None
 
     wind_name = s["wind"] or (case.wind_name if case else None)
