@@ -27,7 +27,7 @@ from typing import Any, Callable, TextIO
 from companion.controllers import ObjectiveESC, build_controller, needs_wind
 from companion.link import LINK_REASONS, LinkError, VehicleLink, mavlink, mavutil
 from companion.objective import total_energy
-from companion.pitch import PitchSetpoint
+from companion.pitch import Lead, PitchSetpoint
 from companion.signing import SIGNING_REASONS, wire_protocol
 from companion.safety import Envelope, EnvelopeLimits
 from companion.telemetry import Telemetry
@@ -142,6 +142,8 @@ class Companion:
         self._cycle_summaries: dict[int, Any] = {}
         self.envelope = Envelope(EnvelopeLimits.from_config(config["envelope"]))
         self.pitch = PitchSetpoint.from_config(config["setpoint"]["pitch"])  # None: roll only
+        lead = config["setpoint"]["pitch"]["lead_s"]
+        self.pitch_lead = Lead(lead, config["setpoint"]["pitch"]["lead_tau_s"]) if self.pitch and lead > 0 else None
         self.pitch_range = [math.inf, -math.inf]
         self.esc_clock = EscClock(self.dt, tel["max_catch_up_steps"])
         self.rate = RateMonitor(tel["rate_window_s"])
@@ -241,6 +243,8 @@ class Companion:
         sample = sample or self.last_sample
         if self.pitch is not None and sample is not None:  # opt-in: hold CL by the pitch (companion/pitch.py)
             pitch = self.pitch.pitch(sample.V, sample.gamma, sample.phi)
+            if self.pitch_lead is not None:
+                pitch = min(self.pitch.max_rad, max(self.pitch.min_rad, self.pitch_lead(sample.t, pitch)))
             self.link.send_attitude_setpoint(time_boot_ms, bank_rad, pitch)
             self.pitch_range = [min(self.pitch_range[0], pitch), max(self.pitch_range[1], pitch)]
         else:
@@ -311,6 +315,8 @@ class Companion:
                      f"zc={row['zc']:.2f}m J={row.get('J', math.nan):.2f} {adapted}")
 
     def _restart_filters(self) -> None:
+        if self.pitch_lead is not None:
+            self.pitch_lead.reset()
         self.esc_clock.resync()
         self.controller.reset()
         self.envelope.restart_link_quality()

@@ -39,6 +39,10 @@ PITCH_SCHEMA = {
     "min_deg": Field(float, default=-40.0, minimum=-90.0, maximum=0.0, doc="lowest pitch commanded"),
     "max_deg": Field(float, default=40.0, minimum=0.0, maximum=90.0,
                      doc="highest pitch commanded (the autopilot clips at its own limit too)"),
+    "lead_s": Field(float, default=0.0, minimum=0.0, maximum=2.0,
+                    doc="phase lead on the pitch setpoint against the autopilot's pitch lag: setpoint + lead_s x "
+                        "its rate (low-passed over lead_tau_s); 0: off"),
+    "lead_tau_s": Field(float, default=0.1, minimum=0.001, maximum=2.0, doc="low-pass of the setpoint's rate (s)"),
     "schedule": {
         "enabled": Field(bool, default=False,
                          doc="unload the wing above above_mps: CL = CL - slope (V - above_mps), at least CL_min "
@@ -58,6 +62,26 @@ def pitch_for_alpha(gamma: float, alpha: float, phi: float) -> float:
     b = math.cos(phi) * math.sin(alpha)
     r = math.hypot(a, b)
     return math.atan2(b, a) + math.asin(max(-1.0, min(1.0, math.sin(gamma) / r)))
+
+
+class Lead:
+    """x + lead_s dx/dt, the rate low-passed (first order, tau_s) and updated only when t advances."""
+
+    def __init__(self, lead_s: float, tau_s: float) -> None:
+        self.lead_s, self.tau_s = lead_s, tau_s
+        self.reset()
+
+    def reset(self) -> None:
+        self._last: tuple[float, float] | None = None
+        self.rate = 0.0
+
+    def __call__(self, t: float, x: float) -> float:
+        if self._last is not None and t > self._last[0]:
+            dt = t - self._last[0]
+            self.rate += dt / (self.tau_s + dt) * ((x - self._last[1]) / dt - self.rate)
+        if self._last is None or t > self._last[0]:
+            self._last = (t, x)
+        return x + self.lead_s * self.rate
 
 
 @dataclass(frozen=True)

@@ -115,3 +115,15 @@ def test_vehicle_params_are_checked_and_only_for_the_json_pair():
         parse_scenario({"plant": "jsbsim", "wind": "logistic", "initial": {"x": 0, "y": 0, "z": 8, "V": 16,
                         "gamma": 0, "psi": 0}, "companion": {"preset": "soar"}, "duration_s": 5.0, "vehicle": {"params": {"X": 1}}},
                        "t", "t")
+
+
+def test_the_lead_adds_the_low_passed_rate_and_holds_on_a_repeated_stamp():
+    from companion.pitch import Lead
+
+    lead = Lead(0.3, 0.1)
+    assert lead(0.0, 0.0) == 0.0
+    out = [lead(0.02 * k, 0.1 * 0.02 * k) for k in range(1, 200)]  # a ramp of 0.1 rad/s
+    assert out[-1] == pytest.approx(0.1 * 0.02 * 199 + 0.3 * 0.1, rel=1e-3)
+    assert lead(0.02 * 199, 0.1 * 0.02 * 199) == pytest.approx(out[-1])  # same stamp: no new rate
+    lead.reset()
+    assert lead(5.0, 1.0) == 1.0
