@@ -14,7 +14,9 @@ Reported: time aloft (from the companion's start to the physics' ditch), the lea
 slope over that time (report.json), the mean energy change per soaring cycle; for the ArduPlane
 flights the flown CL (the bridge's truth record) against the CL schedule (CL 1.5 up to 18.75 m/s,
 then 1.5 - 0.1473 (V - 18.75), at least 0.427) from 2 s after the companion's first setpoint to
-the ditch, and ArduPlane's pitch against the pitch setpoint (flight 1).
+the ditch, and (flight 1) ArduPlane's pitch against the pitch setpoint and what the companion's
+zero-sideslip geometry costs: the alpha it gives from the physics' own pitch, roll and path angle
+against the physics' alpha, and the mean sideslip.
 
 Skips (one line) without an ArduPlane binary ($ARDUPLANE_BINARY or ../shared/ardupilot/).
 """
@@ -58,7 +60,7 @@ def run(scenario: dict, out: Path, duration: float, binary: str | None) -> dict:
 def analyse(report: dict, run_dir: Path) -> dict:
     from companion.pitch import PitchSetpoint
     from sitl.run.arduplane_check import read_messages
-    from sitl.run.arduplane_json import cl_tracking, pitch_tracking, read_truth
+    from sitl.run.arduplane_json import cl_tracking, pitch_tracking, read_truth, zero_sideslip_alpha_error
 
     m = report["metrics"]
     msgs = read_messages(run_dir / "flight.tlog", ("SET_ATTITUDE_TARGET", "ATTITUDE"))
@@ -75,6 +77,9 @@ def analyse(report: dict, run_dir: Path) -> dict:
         schedule = PitchSetpoint(1.5, 5.5, math.radians(-4.687), -1.0, 1.0, (0.1473, 18.7475, 0.4268))
         out["CL"] = cl_tracking(truth, schedule.CL_target, t_start + 2.0, t_end)
         out["pitch_err_deg"] = math.degrees(pitch_tracking(msgs, t_start + 2.0, t_end))
+        out["pitch_bias_deg"] = math.degrees(pitch_tracking(msgs, t_start + 2.0, t_end, signed=True))
+        alpha_err, beta = zero_sideslip_alpha_error(truth, t_start + 2.0, t_end)
+        out["alpha_geometry_deg"], out["beta_deg"] = math.degrees(alpha_err), math.degrees(beta)
     return out
 
 
@@ -101,7 +106,9 @@ def main(duration: float = 300.0) -> list[str]:
                 line += (f"; CL flown - schedule: mean {c['bias']:+.2f}, mean |.| {c['mean_abs']:.2f}, within 0.2: "
                          f"{100 * c['within_0.2']:.0f} %, CL mean {c['CL_mean']:.2f}")
                 if with_pitch is scenario:
-                    line += f"; |pitch - setpoint| {r['pitch_err_deg']:.1f} deg"
+                    line += (f"; pitch - setpoint: mean {r['pitch_bias_deg']:+.1f}, mean |.| {r['pitch_err_deg']:.1f} deg; "
+                             f"alpha without sideslip from the true attitude - true alpha: mean "
+                             f"{r['alpha_geometry_deg']:+.1f} deg, mean |beta| {r['beta_deg']:.1f} deg")
             lines.append(line)
     return lines
 

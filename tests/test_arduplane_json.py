@@ -183,3 +183,35 @@ def test_arduplanes_positive_outputs_turn_the_model_its_way(channel, rate):
         finally:
             physics.close()
     assert rates[1] > rates[0] + 0.05, (rate, rates)
+
+
+def test_arduplane_follows_the_companions_pitch_setpoint(arduplane_binary, tmp_path):
+    """The roll-and-pitch SET_ATTITUDE_TARGET of ``setpoint.pitch`` (companion/pitch.py): ArduPlane
+    takes the pitch as its demand (nav_pitch) instead of TECS's, and the JSON albatross flies it.
+    3 s at the tow's 4 deg (the release's pitch dip settles), then +9 and -3 deg for 4 s each
+    (measured: 7.1 and -2.5 deg over the last second: ArduPlane's pitch loop closes the last
+    degrees slowly). About 8 s of wall time."""
+    from sitl.run.arduplane_check import read_messages, stamped
+    from sitl.run.arduplane_json import Pair, read_truth
+
+    cfg = {"initial": {"x": 0.0, "y": 0.0, "z": 40.0, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}}
+    pair = Pair(tmp_path / "pair", cfg, binary=str(arduplane_binary))
+    steps = []
+    try:
+        pair.start(timeout_s=25.0)
+        for pitch_deg, seconds in ((4.0, 3.0), (9.0, 4.0), (-3.0, 4.0)):
+            t = pair.recorder.vehicle_ms / 1000.0
+            pair.wait_vehicle_s(seconds, lambda: pair.send_roll_pitch(0.0, math.radians(pitch_deg)))
+            steps.append((t, pair.recorder.vehicle_ms / 1000.0, pitch_deg))
+    finally:
+        pair.stop()
+    msgs = stamped(read_messages(pair.workdir / "gcs.tlog", ("ATTITUDE", "NAV_CONTROLLER_OUTPUT")))
+    truth = read_truth(pair.truth_csv)
+    flown = {}
+    for t0, t1, pitch_deg in steps:
+        demand = [m.nav_pitch for t, m in msgs if m.get_type() == "NAV_CONTROLLER_OUTPUT" and t0 + 0.5 <= t <= t1]
+        assert demand and all(abs(d - pitch_deg) < 0.6 for d in demand), (pitch_deg, demand)
+        last = [math.degrees(p) for t, p in zip(truth["t"], truth["pitch"]) if t1 - 1.0 <= t <= t1]
+        flown[pitch_deg] = sum(last) / len(last)
+    assert abs(flown[9.0] - 9.0) < 3.0 and abs(flown[-3.0] + 3.0) < 3.0, flown
+    assert flown[9.0] - flown[-3.0] > 8.0, flown

@@ -234,6 +234,17 @@ class Pair:
         self.conn.mav.set_attitude_target_send(self.recorder.vehicle_ms, hb.get_srcSystem(), hb.get_srcComponent(),
                                                0b11000110, q, 0.0, 0.0, 0.0, 0.0)
 
+    def send_roll_pitch(self, roll_rad: float, pitch_rad: float) -> None:
+        """A roll-and-pitch SET_ATTITUDE_TARGET, as the companion's ``setpoint.pitch`` sends it
+        (``companion.link.ROLL_PITCH_TYPE_MASK``: ArduPlane takes both, TECS no longer flies pitch)."""
+        from companion.link import ROLL_PITCH_TYPE_MASK
+        from companion.telemetry import roll_pitch_quaternion
+
+        hb = self.recorder.get("HEARTBEAT")
+        self.conn.mav.set_attitude_target_send(self.recorder.vehicle_ms, hb.get_srcSystem(), hb.get_srcComponent(),
+                                               ROLL_PITCH_TYPE_MASK, roll_pitch_quaternion(roll_rad, pitch_rad),
+                                               0.0, 0.0, 0.0, 0.0)
+
     def wait_vehicle_s(self, seconds: float, every: Callable[[], None] | None = None, period_s: float = 0.04,
                        wall_timeout_s: float = 60.0) -> None:
         """Let ``seconds`` of vehicle time pass, calling ``every`` each ``period_s`` of vehicle time."""
@@ -328,9 +339,9 @@ def cl_tracking(truth: dict[str, list[float]], target: Callable[[float], float],
             "within_0.2": sum(abs(e) <= 0.2 for e in errs) / n, "CL_mean": sum(cls) / n}
 
 
-def pitch_tracking(messages: Sequence[Any], t_from: float, t_to: float) -> float:
-    """Mean |ATTITUDE.pitch - the pitch of the latest SET_ATTITUDE_TARGET| (rad) over the window
-    (vehicle s; the companion's tlog: the setpoints it sent and the telemetry it read)."""
+def pitch_tracking(messages: Sequence[Any], t_from: float, t_to: float, signed: bool = False) -> float:
+    """Mean |ATTITUDE.pitch - the pitch of the latest SET_ATTITUDE_TARGET| (rad; ``signed``: the mean
+    error) over the window (vehicle s; the companion's tlog: the setpoints sent, the telemetry read)."""
     sp = None
     errs = []
     for m in messages:
@@ -338,5 +349,26 @@ def pitch_tracking(messages: Sequence[Any], t_from: float, t_to: float) -> float
             w, x, y, z = m.q
             sp = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
         elif m.get_type() == "ATTITUDE" and sp is not None and t_from <= m.time_boot_ms / 1000.0 <= t_to:
-            errs.append(abs(m.pitch - sp))
+            errs.append(m.pitch - sp if signed else abs(m.pitch - sp))
     return sum(errs) / len(errs) if errs else math.nan
+
+
+def alpha_from_attitude(pitch: float, roll: float, gamma: float) -> float:
+    """The angle of attack that pitch, roll and the air-relative path angle give without sideslip
+    (the inverse of ``companion.pitch.pitch_for_alpha``)."""
+    c = math.cos(roll) * math.cos(pitch)
+    return math.atan2(math.sin(pitch), c) - math.asin(max(-1.0, min(1.0, math.sin(gamma) / math.hypot(math.sin(pitch), c))))
+
+
+def zero_sideslip_alpha_error(truth: dict[str, list[float]], t_from: float, t_to: float) -> tuple[float, float]:
+    """Over the window: the mean of (alpha from the physics' own pitch, roll and path angle assuming no
+    sideslip) - (the physics' alpha), rad, and the mean |sideslip| (rad): what the companion's
+    geometry costs even with perfect pitch tracking and perfect measurements."""
+    errs, betas = [], []
+    for k, t in enumerate(truth["t"]):
+        if t_from <= t <= t_to and not truth["towing"][k] and truth["V"][k] > 1.0:
+            gamma = math.asin(max(-1.0, min(1.0, -truth["v_down"][k] / truth["V"][k])))
+            errs.append(alpha_from_attitude(truth["pitch"][k], truth["roll"][k], gamma) - truth["alpha"][k])
+            betas.append(abs(truth["beta"][k]))
+    n = len(errs)
+    return (sum(errs) / n, sum(betas) / n) if n else (math.nan, math.nan)
