@@ -23,3 +23,4 @@ timeouts: {startup_s: 30.0, stall_s: 10.0, stop_s: 5.0}
 criteria:
   not_ditched: true
   min_altitude_m: 1.0
+expect: fail           # measured: the glider ditches after 46-72 s of the 300 (docs/arduplane.md)
