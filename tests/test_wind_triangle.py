@@ -38,12 +38,15 @@ def test_the_mean_direction_averages_the_vector_through_turbulence_and_the_wrap(
     mean = MeanWindDirection(tau_s=3.0)
     frm = math.radians(-2.0)  # just west of North: instantaneous angles wrap at +-180
     north, east = wind_toward(1.5, frm)
-    out = []
+    out, raw = [], []
     for i in range(3000):  # 60 s at 50 Hz, cross-wind turbulence as strong as the mean wind
-        out.append(mean.update(i * 0.02, north + rng.normal(0, 1.5), east + rng.normal(0, 1.5)))
-    instantaneous_spread = 1.5 / 1.5  # rad, roughly
+        n, e = north + rng.normal(0, 1.5), east + rng.normal(0, 1.5)
+        out.append(mean.update(i * 0.02, n, e))
+        raw.append(speed_and_from(n, e)[1])
     errors = np.abs(np.angle(np.exp(1j * (np.array(out[1000:]) - frm))))
-    assert errors.max() < math.radians(25) < instantaneous_spread
+    raw_errors = np.abs(np.angle(np.exp(1j * (np.array(raw[1000:]) - frm))))
+    assert np.median(raw_errors) > math.radians(30)  # each sample's own direction is useless
+    assert errors.max() < math.radians(25)
     assert np.median(errors) < math.radians(8)
 
 

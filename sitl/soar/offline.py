@@ -24,6 +24,7 @@ import numpy as np
 
 from companion.telemetry import Telemetry, bank_from_roll, flight_path_angle, heading_from_yaw, roll_from_bank, wrap_angle
 from companion.cycles import CycleDetector
+from companion.wind_triangle import speed_and_from
 from sitl.plants.base import Plant, VehicleState
 
 COLUMNS = ("t", "z", "V", "gamma", "psi", "phi", "phi_cmd", "load_factor", "x", "y", "zc")
@@ -31,10 +32,11 @@ COLUMNS = ("t", "z", "V", "gamma", "psi", "phi", "phi_cmd", "load_factor", "x", 
 
 def sample_from_state(s: VehicleState) -> Telemetry:
     """What the companion would assemble from this state's MAVLink messages."""
+    wind_speed, wind_from = speed_and_from(s.wind_north, s.wind_east)
     return Telemetry(
         t=s.t, V=s.V, z=s.z, gamma=flight_path_angle(-s.v_down, s.V), psi=wrap_angle(heading_from_yaw(s.yaw)),
-        phi=bank_from_roll(s.roll), wind=-s.wind_north, wind_speed=math.hypot(s.wind_north, s.wind_east),
-        wind_from=math.atan2(-s.wind_east, -s.wind_north), v_north=s.v_north, v_east=s.v_east)
+        phi=bank_from_roll(s.roll), wind=-s.wind_north, wind_speed=wind_speed, wind_from=wind_from,
+        v_north=s.v_north, v_east=s.v_east)
 
 
 @dataclass
