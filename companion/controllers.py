@@ -20,7 +20,8 @@ from typing import Any
 from companion.cycle_esc import CycleEscSettings
 from companion.esc import AugmentedESC, ClassicESC
 from companion.objective import OBJECTIVES, UniformDisturbance
-from companion.soaring import ADAPTABLE, AdaptationSettings, MarginObjective, ShearSettings, SoaringController, WindSettings
+from companion.loiter_law import LoiterLawParams
+from companion.soaring import ADAPTABLE, FORMS, AdaptationSettings, MarginObjective, ShearSettings, SoaringController, WindSettings
 from companion.soaring_law import BankLawParams, heading_to_wind
 from companion.wind_rate import WindRateEstimator
 from companion.schema import ConfigError, Field, load_yaml, merge, validate
@@ -73,6 +74,30 @@ def _numbers(value: list) -> str | None:
 
 
 SOAR_SCHEMA = {
+    "form": Field(str, default="s-cycle", choices=FORMS,
+                  doc="the bank law: the S-cycle law (law) or the loiter law (loiter), companion/loiter_law.py"),
+    # Required when form is loiter (validate_controller names a missing key); no defaults:
+    # the shipped values are offline-tuned and live in the soar-loiter preset.
+    "loiter": {
+        "amplitude_m": Field(float, default=None, minimum=0.1, doc="half the reference loop's height range, m"),
+        "bottom_heading": Field(float, default=None,
+                                doc="heading against the wind at the loop's lowest point, rad (0: across it)"),
+        "climb_angle": Field(float, default=None, minimum=0.0, doc="the reference path angle's amplitude, rad"),
+        "kz": Field(float, default=None, minimum=0.0, doc="path angle per m below the reference height, rad/m"),
+        "max_path_angle": Field(float, default=None, minimum=0.0, maximum=math.pi / 2,
+                                doc="the reference path angle's limit, rad"),
+        "bank_mid": Field(float, default=None, minimum=0.0, maximum=math.pi / 2,
+                          doc="bank on the reference path angle, rad"),
+        "k_gamma": Field(float, default=None, minimum=0.0, doc="bank per rad of path angle above the reference"),
+        "k_gamma_rate": Field(float, default=None, minimum=0.0, doc="bank per rad/s of path-angle rate, s"),
+        "bank_min": Field(float, default=None, minimum=0.0, maximum=math.pi / 2, doc="least bank, rad"),
+        "bank_max": Field(float, default=None, minimum=0.0, maximum=math.pi / 2, doc="greatest bank, rad"),
+        "top_airspeed": Field(float, default=0.0, minimum=0.0,
+                              doc="cap the loop's height so the energy reaches its top at this airspeed, m/s "
+                                  "(0: no cap)"),
+        "turn": Field(int, default=1, choices=(1, -1), doc="1: loop to the left, -1: to the right"),
+        "gamma_rate_tau_s": Field(float, default=0.1, minimum=0.0, doc="low-pass of the path-angle rate, s"),
+    },
     "law": {
         "kz": Field(float, doc="bank per metre above zc, rad/m"),
         "zc": Field(float, doc="switching height, m (the shear locator moves it)"),
@@ -154,6 +179,17 @@ def validate_controller(data: dict[str, Any], source: str | None = None, prefix:
     if chosen in ("esc1", "esc2") and out["objective"] is None:
         raise ConfigError(f"{prefix}objective", f"missing required key (controller {chosen})", source)
     if out["soar"] is not None:
+        if out["soar"]["form"] == "loiter":
+            missing = [k for k, v in out["soar"]["loiter"].items() if v is None]
+            if missing:
+                raise ConfigError(f"{prefix}soar.loiter.{missing[0]}", "missing: soar.form is loiter", source)
+            lo = out["soar"]["loiter"]
+            if lo["bank_min"] > lo["bank_max"]:
+                raise ConfigError(f"{prefix}soar.loiter.bank_min", f"{lo['bank_min']} is above bank_max "
+                                  f"{lo['bank_max']}", source)
+            if out["soar"]["adaptation"]["enabled"] and out["soar"]["adaptation"]["parameters"] not in ([], ["zc"]):
+                raise ConfigError(f"{prefix}soar.adaptation.parameters",
+                                  "the loiter law adapts zc only (its mid height)", source)
         ad = out["soar"]["adaptation"]
         n = len(ad["parameters"])
         for key in ("amplitude", "gain", "lower", "upper", "max_step"):
@@ -201,8 +237,9 @@ def build_soaring(section: dict[str, Any]) -> SoaringController:
                                         MarginObjective(ad["safe_airspeed"], ad["airspeed_weight"], ad["energy_weight"]),
                                         ad["warmup_cycles"])
     cyc = section["cycles"]
+    loiter = LoiterLawParams(**section["loiter"]) if section["form"] == "loiter" else None
     return SoaringController(law, shear, adaptation, cyc["hysteresis_m"], cyc["max_period_s"],
-                             WindSettings(section["wind"]["source"], section["wind"]["direction_tau_s"]))
+                             WindSettings(section["wind"]["source"], section["wind"]["direction_tau_s"]), loiter)
 
 
 class ObjectiveESC:

@@ -5,10 +5,13 @@ heading, and the wind: the WIND message's speed and direction, or with ``wind.so
 triangle`` each frame's ground velocity less its air velocity, ``companion.wind_triangle``,
 which does not lag as an autopilot's wind estimate does):
 
-1. ``companion.soaring_law``: the bank law, every step.
+1. the bank law, every step: the S-cycle law (``companion.soaring_law``, ``form:
+   s-cycle``) or the loiter law (``companion.loiter_law``, ``form: loiter``), a loop flown
+   always turning one way with its height locked to the heading.
 2. ``companion.shear``: the height of the steepest measured wind gradient; the law's zc
-   is put ``shear_offset_m`` above it and follows it with ``zc_time_constant_s``. No
-   estimate (no interior peak, e.g. a logarithmic profile) keeps the configured zc.
+   (the S-cycle's switching height, the loiter's mid height) is put ``shear_offset_m``
+   above it and follows it with ``zc_time_constant_s``. No estimate (no interior peak,
+   e.g. a logarithmic profile) keeps the configured zc.
 3. ``companion.cycle_esc``: once per cycle (``companion.cycles``) a perturbation ESC
    moves the adapted parameters (a correction added to zc, and/or law gains such as
    psi_t or bank_max) up the gradient of the cycle's **safety margin**
@@ -32,11 +35,13 @@ from typing import Any
 
 from companion.cycle_esc import CycleESC, CycleEscSettings
 from companion.cycles import CycleDetector, CycleSummary
+from companion.loiter_law import LoiterLawParams, PathAngleRate, loiter_bank
 from companion.shear import ShearLocator
 from companion.soaring_law import BankLawParams, bank_law, heading_to_wind
 from companion.wind_triangle import MeanWindDirection, triangle_wind, wind_toward
 
 WIND_SOURCES = ("message", "triangle")
+FORMS = ("s-cycle", "loiter")
 
 ADAPTABLE = ("zc", "psi_t", "bank_max", "kz", "kg", "kp")
 
@@ -91,8 +96,14 @@ class SoaringController:
 
     def __init__(self, law: BankLawParams, shear: ShearSettings | None = None,
                  adaptation: AdaptationSettings | None = None, cycle_hysteresis_m: float = 1.5,
-                 cycle_max_period_s: float = 20.0, wind: WindSettings | None = None) -> None:
+                 cycle_max_period_s: float = 20.0, wind: WindSettings | None = None,
+                 loiter: LoiterLawParams | None = None) -> None:
+        """``law`` is the S-cycle law, and its zc the height flown until the locator has an
+        estimate; with ``loiter`` given, the loiter law flies instead, about that same zc."""
         self.law = law
+        self.loiter = loiter
+        self.form = "loiter" if loiter is not None else "s-cycle"
+        self.gamma_rate = PathAngleRate(loiter.gamma_rate_tau_s if loiter is not None else 0.1)
         self.wind = wind or WindSettings()
         self.wind_direction = MeanWindDirection(self.wind.direction_tau_s)
         self.shear = shear
@@ -104,6 +115,9 @@ class SoaringController:
             unknown = [p for p in adaptation.parameters if p not in ADAPTABLE]
             if unknown:
                 raise ValueError(f"soaring adaptation: unknown parameter {unknown[0]!r}; adaptable: {ADAPTABLE}")
+            if loiter is not None and tuple(adaptation.parameters) != ("zc",):
+                raise ValueError("soaring adaptation: the loiter law adapts zc only (its mid height), got "
+                                 f"{list(adaptation.parameters)}")
             theta0 = [0.0 if p == "zc" else getattr(law, p) for p in adaptation.parameters]
             self.esc = CycleESC(theta0, adaptation.esc)
         self.dither = 0.0  # the envelope's bumpless hand-back needs it; this law has none
@@ -135,6 +149,7 @@ class SoaringController:
         """Start again from the configured law (a vehicle reboot); learned values are kept."""
         self.cycles.reset()
         self.wind_direction.reset()
+        self.gamma_rate.reset()
         self._t = None
 
     def hold(self, phi_hat: Any) -> None:
@@ -156,6 +171,9 @@ class SoaringController:
             self._on_cycle(cycle)
         wind_from = self.wind_direction.update(t, north, east)
         psi_w = heading_to_wind(sample.psi, wind_from if math.isfinite(wind_from) else 0.0)
+        if self.loiter is not None:
+            gamma_rate = self.gamma_rate.update(t, sample.gamma)
+            return float(loiter_bank(self.loiter, self.zc, sample.z, sample.V, sample.gamma, gamma_rate, psi_w))
         return float(bank_law(self._flown_law, sample.z, sample.gamma, psi_w, sample.V, zc=self.zc))
 
     def _wind(self, sample: Any) -> tuple[float, float]:

@@ -54,7 +54,7 @@ def test_shipped_names_are_the_paper_scenarios_the_soaring_ones_the_faults_and_d
     assert all(load_scenario(n).vehicle["kind"] == "arduplane" for n in arduplane)
     for name in soaring + ["default"]:
         s = load_scenario(name)
-        assert s.companion_preset in ("soar", "soar-point-mass") and s.expect in ("pass", "fail"), name
+        assert s.companion_preset in ("soar", "soar-point-mass", "soar-loiter") and s.expect in ("pass", "fail"), name
     for name in faults:  # each one injects a fault
         s = load_scenario(name)
         assert s.link_faults or s.companion_restart or s.bridge_overrides.get("reboot"), name

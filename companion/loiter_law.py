@@ -1,0 +1,107 @@
+"""The loiter soaring law: a loop flown always turning the same way, its height locked to the heading.
+
+The S-cycle law (``companion.soaring_law``) switches the turn direction on height and
+heading; each switch is a moment where a gust can put the cycle out of phase. This law
+never switches: it banks one way (``turn``) all the time and uses only how steeply it banks
+to move the glider up and down. Every heading therefore comes once per loop, and the
+height the loop should have there is a function of the heading alone:
+
+    theta = turn * wrap(psi_w - psi_b)           (loop phase; 0 at the reference's lowest point)
+    z_ref = z_mid - A cos(theta)                 (A shrinks when the energy cannot reach the top)
+    gamma_ref = sat(gamma_amp (A/A0) sin(theta) + kz (z_ref - z), +-gamma_max)
+    |phi| = sat(bank_mid + k_gamma (gamma - gamma_ref) + k_gamma_rate gammadot, bank_min, bank_max)
+    phi = turn * |phi|
+
+``psi_w`` is the heading against the wind (pi/2 into it, ``heading_to_wind``). For a left
+loop (turn = +1) with psi_b = 0 the glider is lowest flying across the wind with the wind
+on its left, climbs through the shear layer heading into the wind, is highest across the
+wind the other way and dives through the layer downwind: the two crossings that harvest
+energy from the shear. A right loop uses the mirror image (psi_b -> pi - psi_b). Banking
+more lowers the nose (less lift upwards), so a path angle above the reference gets more
+bank. ``top_airspeed`` (> 0) caps the amplitude so that the specific energy e = z + V^2/2g
+can still reach the loop's top at that airspeed: a glider low on energy flies a flatter loop
+instead of stalling at the top. ``z_mid`` comes from the caller (the shear locator's height
+plus an offset in ``companion.soaring``).
+
+Pure: ``loiter_bank`` is a function of one measured state; ``PathAngleRate`` is the one
+piece of state (a filtered derivative of the path angle).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from companion.soaring_law import wrap
+
+G = 9.80665
+
+
+@dataclass(frozen=True)
+class LoiterLawParams:
+    """The loop's shape and its path-angle loop (angles in rad, heights in m, speeds in m/s)."""
+
+    amplitude_m: float          # A0: half the reference loop's height range
+    bottom_heading: float       # psi_b: heading against the wind at the lowest point (left loop)
+    climb_angle: float          # gamma_amp: the reference path angle's amplitude
+    kz: float                   # rad of path angle per m below the reference height
+    max_path_angle: float       # gamma_max
+    bank_mid: float             # |phi| on the reference path angle
+    k_gamma: float              # rad of bank per rad of path angle above the reference
+    k_gamma_rate: float         # rad of bank per rad/s of path-angle rate
+    bank_min: float
+    bank_max: float
+    top_airspeed: float = 0.0   # 0: no energy cap on the amplitude
+    turn: int = 1               # +1 loops to the left (the paper's phi > 0), -1 to the right
+    gamma_rate_tau_s: float = 0.1  # low-pass of the path-angle rate, s
+
+    def __post_init__(self) -> None:
+        if self.turn not in (1, -1):
+            raise ValueError(f"loiter turn must be 1 (left) or -1 (right), got {self.turn!r}")
+        if not 0.0 <= self.bank_min <= self.bank_max:
+            raise ValueError(f"loiter bank_min {self.bank_min} must be in [0, bank_max {self.bank_max}]")
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))
+
+
+def loop_phase(p: LoiterLawParams, psi_w: float) -> float:
+    """theta: 0 at the reference loop's lowest point, increasing as the glider turns."""
+    bottom = p.bottom_heading if p.turn == 1 else math.pi - p.bottom_heading
+    return p.turn * wrap(psi_w - bottom)
+
+
+def loiter_bank(p: LoiterLawParams, z_mid: float, z: float, V: float, gamma: float, gamma_rate: float,
+                psi_w: float) -> float:
+    """The bank command (rad, the paper's sign) for one measured state."""
+    theta = loop_phase(p, psi_w)
+    amplitude = p.amplitude_m
+    if p.top_airspeed > 0.0:
+        reachable = z + V * V / (2.0 * G) - p.top_airspeed ** 2 / (2.0 * G)  # the highest top at that speed
+        amplitude = max(0.0, min(amplitude, reachable - z_mid))
+    z_ref = z_mid - amplitude * math.cos(theta)
+    gamma_ref = p.climb_angle * (amplitude / p.amplitude_m) * math.sin(theta) + p.kz * (z_ref - z)
+    gamma_ref = max(-p.max_path_angle, min(p.max_path_angle, gamma_ref))
+    magnitude = p.bank_mid + p.k_gamma * (gamma - gamma_ref) + p.k_gamma_rate * gamma_rate
+    return p.turn * max(p.bank_min, min(p.bank_max, magnitude))
+
+
+class PathAngleRate:
+    """d(gamma)/dt from successive samples, low-passed with ``tau_s`` (rad/s)."""
+
+    def __init__(self, tau_s: float) -> None:
+        self.tau_s = tau_s
+        self.reset()
+
+    def reset(self) -> None:
+        self.value = 0.0
+        self._last: tuple[float, float] | None = None
+
+    def update(self, t: float, gamma: float) -> float:
+        if self._last is not None and t > self._last[0]:
+            dt = t - self._last[0]
+            raw = (gamma - self._last[1]) / dt
+            self.value += (raw - self.value) * min(1.0, dt / self.tau_s) if self.tau_s > 0 else raw - self.value
+        self._last = (t, gamma)
+        return self.value

@@ -1,0 +1,97 @@
+"""The loiter law (companion/loiter_law.py): its phase, its bank, its energy cap, its config."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from companion.config import load_config
+from companion.controllers import build_controller
+from companion.loiter_law import LoiterLawParams, PathAngleRate, loiter_bank, loop_phase
+from companion.schema import ConfigError
+from companion.soaring import SoaringController
+
+LOOP = LoiterLawParams(amplitude_m=5.0, bottom_heading=0.0, climb_angle=0.3, kz=0.05, max_path_angle=0.5,
+                       bank_mid=0.9, k_gamma=1.2, k_gamma_rate=0.4, bank_min=0.25, bank_max=1.05)
+
+
+def test_the_loop_is_lowest_across_the_wind_and_climbs_heading_into_it():
+    # z_ref = z_mid - A cos(theta): at theta = 0 the reference is at its lowest, so a glider
+    # there, level and on the reference height, gets exactly bank_mid (plus the climb term's 0)
+    assert loop_phase(LOOP, 0.0) == pytest.approx(0.0)
+    on_bottom = loiter_bank(LOOP, 8.0, 3.0, 14.0, 0.0, 0.0, 0.0)
+    assert on_bottom == pytest.approx(LOOP.bank_mid)
+    # heading into the wind (pi/2) the reference climbs at climb_angle: a level glider is below
+    # it and banks less (more lift upwards); heading downwind it banks more (nose down)
+    wide = dataclasses.replace(LOOP, bank_max=1.4)  # unsaturated
+    into_wind = loiter_bank(wide, 8.0, 8.0, 14.0, 0.0, 0.0, math.pi / 2)
+    downwind = loiter_bank(wide, 8.0, 8.0, 14.0, 0.0, 0.0, -math.pi / 2)
+    assert into_wind == pytest.approx(LOOP.bank_mid - LOOP.k_gamma * LOOP.climb_angle)
+    assert downwind == pytest.approx(LOOP.bank_mid + LOOP.k_gamma * LOOP.climb_angle)
+
+
+def test_it_always_banks_one_way_within_its_limits():
+    for gamma in (-1.0, -0.3, 0.0, 0.3, 1.0):
+        for psi in (-3.0, -1.0, 0.0, 1.5, 3.0):
+            for z in (1.0, 8.0, 20.0):
+                phi = loiter_bank(LOOP, 8.0, z, 14.0, gamma, 0.0, psi)
+                assert LOOP.bank_min <= phi <= LOOP.bank_max
+    assert loiter_bank(LOOP, 8.0, 8.0, 14.0, 1.0, 0.0, 0.0) == LOOP.bank_max  # climbing hard: nose down
+    assert loiter_bank(LOOP, 8.0, 8.0, 14.0, -1.0, 0.0, 0.0) == LOOP.bank_min  # diving hard: pull up
+
+
+def test_a_right_loop_is_the_mirror_image_of_a_left_one():
+    right = dataclasses.replace(LOOP, turn=-1, bottom_heading=0.2)
+    left = dataclasses.replace(LOOP, bottom_heading=0.2)
+    for psi in (-2.5, -0.7, 0.0, 0.4, 1.9, 3.0):
+        mirrored = math.pi - psi  # the same heading reflected about the wind's axis
+        assert loiter_bank(right, 8.0, 6.0, 15.0, 0.1, 0.2, psi) == pytest.approx(
+            -loiter_bank(left, 8.0, 6.0, 15.0, 0.1, 0.2, mirrored))
+
+
+def test_a_glider_low_on_energy_flies_a_flatter_loop():
+    capped = dataclasses.replace(LOOP, top_airspeed=9.0)
+    # at the loop's bottom, 3 m up: 20 m/s reaches the top (13 m) with speed to spare, 12 m/s does not
+    fast = loiter_bank(capped, 8.0, 3.0, 20.0, 0.0, 0.0, 0.0)
+    slow = loiter_bank(capped, 8.0, 3.0, 12.0, 0.0, 0.0, 0.0)
+    assert fast == pytest.approx(loiter_bank(LOOP, 8.0, 3.0, 20.0, 0.0, 0.0, 0.0))
+    # energy 3 + 12^2/2g = 10.3 m; the top at 9 m/s needs z_mid + 4.1 m: the amplitude is 0, the
+    # reference is z_mid, 5 m above the glider, and it pulls up harder than on the full loop
+    assert slow < fast
+
+
+def test_the_path_angle_rate_is_a_filtered_derivative():
+    rate = PathAngleRate(0.1)
+    values = [rate.update(k * 0.02, 0.5 * k * 0.02) for k in range(100)]
+    assert values[0] == 0.0 and values[-1] == pytest.approx(0.5, rel=1e-3)
+    rate.reset()
+    assert rate.update(10.0, 3.0) == 0.0
+
+
+def test_the_loiter_preset_builds_the_loiter_law_about_the_located_shear():
+    config = load_config(preset="soar-loiter")
+    controller = build_controller(config, 0.02)
+    assert isinstance(controller, SoaringController) and controller.form == "loiter"
+    assert controller.loiter == LoiterLawParams(**config["soar"]["loiter"])
+    assert controller.components["zc"] == config["soar"]["law"]["zc"]
+
+
+@pytest.mark.parametrize("override, key", [
+    ({"soar": {"form": "figure-eight"}}, "soar.form"),
+    ({"soar": {"loiter": {"turn": 2}}}, "soar.loiter.turn"),
+    ({"soar": {"loiter": {"bank_min": 1.2, "bank_max": 1.0}}}, "soar.loiter.bank_min"),
+    ({"soar": {"adaptation": {"enabled": True, "parameters": ["psi_t"], "amplitude": [0.1], "gain": [0.1],
+                              "lower": [0.0], "upper": [4.0], "max_step": [0.1]}}}, "soar.adaptation.parameters"),
+])
+def test_a_bad_loiter_config_names_its_key(override, key):
+    with pytest.raises(ConfigError) as err:
+        load_config(preset="soar-loiter", overrides=override)
+    assert err.value.key == key
+
+
+def test_the_loiter_form_needs_every_loop_parameter():
+    with pytest.raises(ConfigError) as err:
+        load_config(preset="soar", overrides={"soar": {"form": "loiter"}})
+    assert err.value.key == "soar.loiter.amplitude_m"

@@ -1,0 +1,43 @@
+"""The loiter law flown on the JSBSim albatross, offline (sitl.soar.offline): smooth air and light turbulence."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from sitl.campaign.spec import build_scenario
+from sitl.run.scenario import resolve_path
+from sitl.soar.offline import flight_report, fly_scenario
+
+SECONDS = 60.0
+
+
+def _scenario(preset: str, turbulence: dict | None = None):
+    data = yaml.safe_load(resolve_path("default").read_text())
+    overrides = {"companion.preset": preset, "duration_s": SECONDS}
+    if turbulence is not None:
+        overrides["turbulence"] = turbulence
+    scenario, _ = build_scenario(data, overrides, {}, f"{preset}-test", "test")
+    return scenario
+
+
+def test_the_loiter_preset_soars_the_default_flight_in_smooth_air():
+    scenario = _scenario("soar-loiter")
+    flight = fly_scenario(scenario)
+    report = flight_report(scenario, flight)
+    assert flight.ditch_time is None
+    assert report["metrics"]["z_range"][0] >= 1.0
+    assert report["cycles_summary"]["count"] >= 5  # a loop of 7-9 s
+    assert flight.controller.form == "loiter"
+    assert (flight.column("phi_cmd") > 0).all()  # it never reverses its turn
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_in_light_turbulence_the_loiter_outlasts_the_s_cycle(seed):
+    """Issue 10's light turbulence (MIL-F-8785C, W20 7.7 m/s): the S-cycle law (`soar`) ditches
+    within a minute (measured over 20 seeds: 25 s on average); the loiter law stays up."""
+    turbulence = {"intensity": "light", "seed": seed}
+    s_cycle = fly_scenario(_scenario("soar", turbulence))
+    loiter = fly_scenario(_scenario("soar-loiter", turbulence))
+    assert s_cycle.ditch_time is not None and s_cycle.ditch_time < SECONDS
+    assert loiter.ditch_time is None
