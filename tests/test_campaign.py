@@ -160,6 +160,15 @@ def test_heat_map_and_spread_numbers(tmp_path):
     assert spread_figure(rows, "a", "aloft_s", tmp_path / "spread.png").stat().st_size > 1000
 
 
+def test_an_axis_of_names_and_numbers_keeps_its_order_in_the_heat_map():
+    from sitl.campaign.figures import grid
+
+    # the table stores such a column as text: the axis says 1.0, the rows say "1.0"
+    rows = [{"t": t, "c": "soar", "sustained": True, "error": None} for t in ("light", "1.0", "none", "4.0")]
+    xs, _, _, _, _ = grid(rows, "t", "c", "sustained", x_order=["none", 1.0, 4.0, "light"])
+    assert xs == ["none", "1.0", "4.0", "light"]
+
+
 # --- real Dask --------------------------------------------------------------------------------
 
 def campaign_file(tmp_path: Path) -> Path:

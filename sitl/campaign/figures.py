@@ -33,7 +33,11 @@ def _values(rows: list[dict[str, Any]], metric: str) -> list[float]:
 def _order(rows: list[dict[str, Any]], column: str, given: list[Any] | None) -> list[Any]:
     seen = list(dict.fromkeys(r.get(column) for r in rows))
     if given is not None:
-        return [v for v in given if v in seen] + [v for v in seen if v not in given]
+        # An axis mixing names and numbers (turbulence: none, 1.0, light) is a text column in
+        # the table, so the axis's 1.0 is matched to the table's "1.0" by its text.
+        by_text = {str(v): v for v in seen}
+        ordered = list(dict.fromkeys(by_text[str(v)] for v in given if str(v) in by_text))
+        return ordered + [v for v in seen if v not in ordered]
     try:
         return sorted(seen)
     except TypeError:
