@@ -102,7 +102,6 @@ class SoaringController:
         estimate; with ``loiter`` given, the loiter law flies instead, about that same zc."""
         self.law = law
         self.loiter = loiter
-        self.form = "loiter" if loiter is not None else "s-cycle"
         self.gamma_rate = PathAngleRate(loiter.gamma_rate_tau_s if loiter is not None else 0.1)
         self.wind = wind or WindSettings()
         self.wind_direction = MeanWindDirection(self.wind.direction_tau_s)
@@ -127,6 +126,11 @@ class SoaringController:
         self.last_J = math.nan
         self.history: list[dict[str, float]] = []  # one row per closed cycle
         self._set_flown()
+
+    @property
+    def form(self) -> str:
+        """The bank law flown: ``s-cycle`` or ``loiter`` (``FORMS``)."""
+        return "loiter" if self.loiter is not None else "s-cycle"
 
     # -- the parameters flown now ---------------------------------------------------------
     def _set_flown(self) -> None:

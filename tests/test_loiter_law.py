@@ -70,7 +70,7 @@ def test_the_path_angle_rate_is_a_filtered_derivative():
     assert rate.update(10.0, 3.0) == 0.0
 
 
-def test_the_loiter_preset_builds_the_loiter_law_about_the_located_shear():
+def test_the_loiter_preset_builds_the_loiter_law_from_its_keys():
     config = load_config(preset="soar-loiter")
     controller = build_controller(config, 0.02)
     assert isinstance(controller, SoaringController) and controller.form == "loiter"
