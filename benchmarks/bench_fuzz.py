@@ -29,8 +29,8 @@ def main() -> list[str]:
         counted = sum(int(n) for n in re.findall(r"(?:rejected|dropped)\.\w+=(\d+)", r["summary"] or ""))
         lines.append(f"{family} from the {source} address: p99 {1e3 * percentile(r['before'], 0.99):.2f} ms before, "
                      f"{1e3 * percentile(r['during'], 0.99):.2f} ms during (p50 {1e3 * percentile(r['during'], 0.5):.2f}"
-                     f" ms, max {1e3 * max(r['during'] or [float('nan')]):.1f} ms); frames unanswered within 20 ms "
-                     f"{r['unanswered']} of {r['frames']}; refusals counted {counted} of "
+                     f" ms, max {1e3 * max(r['during'] or [float('nan')]):.1f} ms); frames answered after 20 ms "
+                     f"{r['late']}, never {r['unanswered']}, of {r['frames']}; refusals counted {counted} of "
                      f"{int(RATE_HZ * SECONDS)} sent; exit code {r['returncode']}")
     return lines
 

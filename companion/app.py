@@ -153,6 +153,7 @@ class Companion:
         self.stop_reason = ""
         # flight record
         self.frames: Counter[str] = Counter()
+        self.unhandled_at_stop = 0  # ATTITUDEs read (and logged) in the batch a stop interrupted
         self.setpoints = 0
         self.last_setpoint = 0.0
         self.last_esc_command = 0.0
@@ -428,9 +429,11 @@ class Companion:
                 if self.envelope.link_update(now - self.last_valid_wall, t, now):
                     self._log_interventions()
             self.link.wait_readable(min(0.05, max(0.0, next_heartbeat - self.clock())))
-            for msg in self.link.receive():
+            batch = self.link.receive()
+            for i, msg in enumerate(batch):
                 self.handle(msg)
                 if self.stop_requested:
+                    self.unhandled_at_stop += sum(m.get_type() == "ATTITUDE" for m in batch[i + 1:])
                     break
 
     def _leave(self, mode: str | None) -> None:
@@ -460,7 +463,7 @@ class Companion:
         rate = f"{self.rate.rate:.1f}" if self.rate.rate is not None else "nan"
         return (f"companion summary: reason={self.stop_reason or 'end'} flown={flown:.2f}s wall={wall:.2f}s "
                 f"frames={sum(self.frames.values())} samples={self.frames['sample']} setpoints={self.setpoints} "
-                f"dropped={drops} malformed={self.link.malformed} "
+                f"unhandled_at_stop={self.unhandled_at_stop} dropped={drops} malformed={self.link.malformed} "
                 f"rejected={sum(self.link.rejected.values())} "
                 + "".join(f"rejected.{r}={self.link.rejected[r]} " for r in REJECT_REASONS)
                 + f"peer_changes={self.link.peer_changes} reboots={self.reboots} streams={self.link.stream_method} "

@@ -232,9 +232,11 @@ def test_lossy_duplicating_reordering_link_in_lockstep(tmp_path):
     assert all(len(qs) == 1 for qs in answers.values())  # a duplicate gets the same setpoint again
     companion = report["companion_summary"]
     attitudes = sum(1 for m in messages if m.get_type() == "ATTITUDE")
-    # what the relay sent is what the companion read (but for the last frame or two: the
-    # companion is stopped at the end, between reading a datagram and handling it, or before)
-    assert 0 <= up["sent"] - attitudes <= 2 and 0 <= attitudes - companion["frames"] <= 2
+    # what the relay sent is what the companion read (but for the last frame or two, still on
+    # their way when the companion is stopped), and what it read it flew, but for the frames
+    # of the batch its stop interrupted, which it counts
+    assert 0 <= up["sent"] - attitudes <= 2
+    assert attitudes - companion["frames"] == companion["unhandled_at_stop"]
     # every frame accounted for: flown, or refused as a duplicate or as older than the newest
     assert companion["samples"] + companion["dropped.duplicate"] + companion["dropped.out_of_order"] \
         == companion["frames"]

@@ -199,13 +199,15 @@ def _tick(mav: mavlink.MAVLink, t_ms: int, k: int) -> bytes:
 
 def flood_latency(seconds: float, rate_hz: float = 10_000.0, source: str = "foreign",
                   family: str = "random_bytes", warmup_s: float = 1.0, preset: str = "case1-esc2",
-                  python: str | None = None) -> dict:
+                  python: str | None = None, grace_s: float = 1.0) -> dict:
     """A companion process against a 50 Hz real-time vehicle played here, while a flood of
     ``family`` datagrams comes at ``rate_hz`` for ``seconds``: from a foreign address (a
     process of its own) or, ``source="vehicle"``, from the vehicle's own socket (a thread:
     the worst case, every datagram goes through the parser). Returns the latencies (s)
-    from a frame sent to its setpoint received, before and during the flood, frames
-    unanswered, the companion's exit code and its summary line.
+    from a frame sent to its setpoint received, before and during the flood; frames
+    answered after a tick (``late``, 20 ms) and frames never answered (``unanswered``:
+    none within ``grace_s`` after the last frame); the companion's exit code and its
+    summary line.
     """
     import subprocess
     import sys
@@ -253,7 +255,15 @@ def flood_latency(seconds: float, rate_hz: float = 10_000.0, source: str = "fore
             sock.sendto(heartbeat.pack(mav), target)
             time.sleep(0.1)
             seen = any(m.get_type() == "HEARTBEAT" for m in drain())
-        before, during, unanswered = [], [], 0
+        sent: dict[int, tuple[float, bool]] = {}  # t_ms -> (sent at, flood running)
+        latency: dict[int, float] = {}
+
+        def collect() -> None:
+            now = time.perf_counter()
+            for t in answer(drain()):
+                if t in sent and t not in latency:
+                    latency[t] = now - sent[t][0]
+
         start = time.monotonic()
         flood_start = start + warmup_s
         k = 0
@@ -271,21 +281,22 @@ def flood_latency(seconds: float, rate_hz: float = 10_000.0, source: str = "fore
             t_ms = 20 * k
             if k % 50 == 0:
                 sock.sendto(heartbeat.pack(mav), target)
-            sent_at = time.perf_counter()
+            sent[t_ms] = (time.perf_counter(), flooder is not None)
             sock.sendto(_tick(mav, t_ms, k), target)
-            got = None
-            while got is None and time.perf_counter() - sent_at < 0.02:
-                if t_ms in answer(drain()):
-                    got = time.perf_counter() - sent_at
-                else:
-                    time.sleep(0.0002)
-            if got is None:
-                unanswered += 1
-            elif k >= 10:
-                (during if flooder is not None else before).append(got)
             k += 1
-            time.sleep(max(0.0, start + k * 0.02 - time.monotonic()))
-        result.update(before=before, during=during, unanswered=unanswered, frames=k)
+            # answers are collected while waiting for the next tick, so a late one is still counted
+            while time.monotonic() < start + k * 0.02:
+                collect()
+                time.sleep(0.0002)
+        grace = time.monotonic() + grace_s
+        while len(latency) < len(sent) and time.monotonic() < grace:
+            collect()
+            time.sleep(0.001)
+        warm = [t for t in sent if t >= 200]  # the first ten frames start the companion's loop
+        before = [latency[t] for t in warm if t in latency and not sent[t][1]]
+        during = [latency[t] for t in warm if t in latency and sent[t][1]]
+        result.update(before=before, during=during, unanswered=sum(t not in latency for t in sent),
+                      late=sum(latency.get(t, math.inf) > 0.02 for t in sent), frames=k)
     finally:
         if flooder is not None:
             flooder.wait(timeout=30)
