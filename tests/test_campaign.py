@@ -18,7 +18,7 @@ import yaml
 
 from companion.schema import ConfigError
 from sitl.campaign.progress import Progress, status_text
-from sitl.campaign.spec import build_scenario, get_path, parse_campaign, set_path
+from sitl.campaign.spec import build_scenario, get_path, load_campaign, parse_campaign, set_path, shipped_names
 from sitl.campaign.table import Table, read_rows
 from sitl.run.scenario import resolve_path as scenario_path
 
@@ -59,6 +59,15 @@ def test_dotted_paths_create_mappings_and_refuse_to_write_through_a_value():
     assert get_path(data, "companion.config.soar.law.kz") == 0.4 and get_path(data, "a.b", None) is None
     with pytest.raises(ConfigError, match="companion.preset is a str"):
         set_path(data, "companion.preset.x", 1)
+
+
+@pytest.mark.parametrize("name", shipped_names())
+def test_every_shipped_campaign_loads_and_its_first_task_is_a_valid_scenario(name):
+    campaign = load_campaign(name)
+    tasks = campaign.tasks()
+    assert len(tasks) == campaign.size > 0
+    first = tasks[0]
+    build_scenario(first.base, first.overrides, first.offsets, first.name, first.source)
 
 
 def test_the_grid_times_the_samples_in_file_order_with_the_same_draws_at_every_point():

@@ -78,6 +78,14 @@ def test_the_loiter_preset_builds_the_loiter_law_from_its_keys():
     assert controller.components["zc"] == config["soar"]["law"]["zc"]
 
 
+def test_the_loiter_real_sensors_preset_is_the_same_loop_on_the_wind_triangle():
+    plain = build_controller(load_config(preset="soar-loiter"), 0.02)
+    triangle = build_controller(load_config(preset="soar-loiter-real-sensors"), 0.02)
+    assert triangle.loiter == plain.loiter and triangle.components == plain.components
+    assert (plain.wind.source, triangle.wind.source) == ("message", "triangle")
+    assert triangle.wind.direction_tau_s == plain.wind.direction_tau_s == 36.5
+
+
 @pytest.mark.parametrize("override, key", [
     ({"soar": {"form": "figure-eight"}}, "soar.form"),
     ({"soar": {"loiter": {"turn": 2}}}, "soar.loiter.turn"),

@@ -41,3 +41,23 @@ def test_in_light_turbulence_the_loiter_outlasts_the_s_cycle(seed):
     loiter = fly_scenario(_scenario("soar-loiter", turbulence))
     assert s_cycle.ditch_time is not None and s_cycle.ditch_time < SECONDS
     assert loiter.ditch_time is None
+
+
+@pytest.mark.parametrize("seed", [4, 14])
+def test_with_realistic_sensors_the_loiter_needs_the_wind_triangle(seed):
+    """The `robustness-sensors` campaign's flight (its sample ``seed``: sensor seed and start):
+    the bridge's realistic sensors, WIND lagging 5 s with 0.3 m/s of wander. The loiter law on
+    the WIND message ditches within 90 s (11 of that campaign's 20); on the wind triangle
+    (`soar-loiter-real-sensors`) it stays up (20 of 20 sustain 300 s)."""
+    from sitl.campaign.spec import load_campaign
+
+    def flight(preset: str):
+        task = next(t for t in load_campaign("robustness-sensors").tasks()
+                    if t.inputs["controller"] == preset and t.inputs["sensors"] == "realistic"
+                    and t.inputs["seed"] == seed)
+        scenario, _ = build_scenario(task.base, task.overrides, task.offsets, task.name, task.source)
+        return fly_scenario(scenario, duration_s=90.0)
+
+    message, triangle = flight("soar-loiter"), flight("soar-loiter-real-sensors")
+    assert message.ditch_time is not None and message.ditch_time < 90.0
+    assert triangle.ditch_time is None

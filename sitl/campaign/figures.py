@@ -9,6 +9,7 @@ metric is the mean over the rows of a cell (the seeds, and every axis not drawn)
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -84,8 +85,10 @@ def _pyplot():
     return plt
 
 
-def _tick(v: Any) -> str:
-    return f"{v:g}" if isinstance(v, float) else str(v)
+def _tick(v: Any, width: int | None = None) -> str:
+    """An axis value as a tick label; ``width``: wrapped onto lines of that many characters."""
+    text = f"{v:g}" if isinstance(v, float) else str(v)
+    return "\n".join(textwrap.wrap(text, width)) if width and len(text) > width else text
 
 
 def heatmap_figure(rows: list[dict[str, Any]], x: str, y: str, metric: str, path: Path, title: str = "",
@@ -107,7 +110,7 @@ def heatmap_figure(rows: list[dict[str, Any]], x: str, y: str, metric: str, path
                 text += f"\n{errors[i, j]} err"
             dark = not share and np.isfinite(value[i, j]) and image.norm(value[i, j]) < 0.5  # viridis: dark below
             ax.text(j, i, text, ha="center", va="center", fontsize=9, color="white" if dark else "black")
-    ax.set_xticks(range(len(xs)), [_tick(v) for v in xs], rotation=30 if len(xs) > 4 else 0, ha="right"
+    ax.set_xticks(range(len(xs)), [_tick(v, 16) for v in xs], rotation=30 if len(xs) > 4 else 0, ha="right"
                   if len(xs) > 4 else "center")
     ax.set_yticks(range(len(ys)), [_tick(v) for v in ys])
     ax.set_xlabel(x)
@@ -115,7 +118,7 @@ def heatmap_figure(rows: list[dict[str, Any]], x: str, y: str, metric: str, path
     fig.colorbar(image, ax=ax, label=LABELS.get(metric, metric))
     ax.set_title(title or f"{LABELS.get(metric, metric)} by {x} and {y}", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")  # the colour bar's label stays whole
     plt.close(fig)
     return path
 

@@ -1,12 +1,12 @@
 # Issue 10's robustness table: the share of 20 flights that sustain 300 s (JSBSim, logistic
 # W0 7.8, the `default` scenario's start and criteria, smooth air) against the lag of the
 # WIND message: a first-order estimator with 0.3 m/s of wander (the bridge's
-# `sensors.wind`), every other sensor perfect. Five controllers: the soaring controller
-# with three presets and the paper's ESC1 and ESC2 (case 1 gains) from the same start. Each
+# `sensors.wind`), every other sensor perfect. Six controllers: the soaring controller
+# with four presets and the paper's ESC1 and ESC2 (case 1 gains) from the same start. Each
 # sample s is sensor seed s and a start perturbed by U(-0.5, 0.5) m in height and
 # U(-0.1, 0.1) rad in heading. Offline (sitl.soar.offline).
 #   python -m sitl campaign robustness-wind-lag --out out/campaign/robustness-wind-lag
-description: share sustained over 20 seeds against the WIND message's lag, five controllers, JSBSim W0 7.8
+description: share sustained over 20 seeds against the WIND message's lag, six controllers, JSBSim W0 7.8
 base: default
 mode: offline
 timeout_s: 600
@@ -17,6 +17,7 @@ axes:
       - {label: soar, set: {companion.preset: soar}}
       - {label: soar-real-sensors, set: {companion.preset: soar-real-sensors}}
       - {label: soar-loiter, set: {companion.preset: soar-loiter}}
+      - {label: soar-loiter-real-sensors, set: {companion.preset: soar-loiter-real-sensors}}
       - {label: esc1, set: {companion.preset: case1-esc1}}
       - {label: esc2, set: {companion.preset: case1-esc2}}
   - key: sensors.wind.lag_s

@@ -1,13 +1,13 @@
 # Issue 10's robustness table: the share of 20 flights that sustain 300 s (JSBSim, logistic
 # W0 7.8, the `default` scenario's start and criteria) against the turbulence intensity
 # (MIL-F-8785C's names, and wind speeds at 20 ft below light's 7.7 m/s), for the
-# soaring controller (three presets: the S-cycle law, it with the wind triangle, the loiter
-# law) and the paper's ESC1 and ESC2 (case 1 gains) from the same start. Each sample s is
-# turbulence seed s (JSBSim's own Dryden model, seeded) and a start perturbed by
+# soaring controller (four presets: the S-cycle law and the loiter law, each with the WIND
+# message and with the wind triangle) and the paper's ESC1 and ESC2 (case 1 gains) from the
+# same start. Each sample s is turbulence seed s (JSBSim's own Dryden model, seeded) and a start perturbed by
 # U(-0.5, 0.5) m in height and U(-0.1, 0.1) rad in heading (so the smooth-air column has 20
 # different flights too). Offline (sitl.soar.offline).
 #   python -m sitl campaign robustness --out out/campaign/robustness
-description: share sustained over 20 seeds against turbulence intensity, five controllers, JSBSim W0 7.8
+description: share sustained over 20 seeds against turbulence intensity, six controllers, JSBSim W0 7.8
 base: default
 mode: offline
 timeout_s: 600
@@ -17,6 +17,7 @@ axes:
       - {label: soar, set: {companion.preset: soar}}
       - {label: soar-real-sensors, set: {companion.preset: soar-real-sensors}}
       - {label: soar-loiter, set: {companion.preset: soar-loiter}}
+      - {label: soar-loiter-real-sensors, set: {companion.preset: soar-loiter-real-sensors}}
       - {label: esc1, set: {companion.preset: case1-esc1}}
       - {label: esc2, set: {companion.preset: case1-esc2}}
   - key: turbulence.intensity
