@@ -30,8 +30,9 @@ piece of state (a filtered derivative of the path angle).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
+from companion.objective import total_energy
 from companion.soaring_law import wrap
 
 G = 9.80665
@@ -61,10 +62,6 @@ class LoiterLawParams:
         if not 0.0 <= self.bank_min <= self.bank_max:
             raise ValueError(f"loiter bank_min {self.bank_min} must be in [0, bank_max {self.bank_max}]")
 
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(cls))
-
 
 def loop_phase(p: LoiterLawParams, psi_w: float) -> float:
     """theta: 0 at the reference loop's lowest point, increasing as the glider turns."""
@@ -78,7 +75,7 @@ def loiter_bank(p: LoiterLawParams, z_mid: float, z: float, V: float, gamma: flo
     theta = loop_phase(p, psi_w)
     amplitude = p.amplitude_m
     if p.top_airspeed > 0.0:
-        reachable = z + V * V / (2.0 * G) - p.top_airspeed ** 2 / (2.0 * G)  # the highest top at that speed
+        reachable = total_energy(V, z, G) - p.top_airspeed ** 2 / (2.0 * G)  # the highest top at that speed
         amplitude = max(0.0, min(amplitude, reachable - z_mid))
     z_ref = z_mid - amplitude * math.cos(theta)
     gamma_ref = p.climb_angle * (amplitude / p.amplitude_m) * math.sin(theta) + p.kz * (z_ref - z)

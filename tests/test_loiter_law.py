@@ -1,4 +1,5 @@
-"""The loiter law (companion/loiter_law.py): its phase, its bank, its energy cap, its config."""
+"""The loiter law (companion/loiter_law.py): its phase, its bank, its energy cap, its presets
+(config errors: tests/test_soaring.py)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ import pytest
 from companion.config import load_config
 from companion.controllers import build_controller
 from companion.loiter_law import LoiterLawParams, PathAngleRate, loiter_bank, loop_phase
-from companion.schema import ConfigError
 from companion.soaring import SoaringController
 
 LOOP = LoiterLawParams(amplitude_m=5.0, bottom_heading=0.0, climb_angle=0.3, kz=0.05, max_path_angle=0.5,
@@ -84,22 +84,3 @@ def test_the_loiter_real_sensors_preset_is_the_same_loop_on_the_wind_triangle():
     assert triangle.loiter == plain.loiter and triangle.components == plain.components
     assert (plain.wind.source, triangle.wind.source) == ("message", "triangle")
     assert triangle.wind.direction_tau_s == plain.wind.direction_tau_s == 36.5
-
-
-@pytest.mark.parametrize("override, key", [
-    ({"soar": {"form": "figure-eight"}}, "soar.form"),
-    ({"soar": {"loiter": {"turn": 2}}}, "soar.loiter.turn"),
-    ({"soar": {"loiter": {"bank_min": 1.2, "bank_max": 1.0}}}, "soar.loiter.bank_min"),
-    ({"soar": {"adaptation": {"enabled": True, "parameters": ["psi_t"], "amplitude": [0.1], "gain": [0.1],
-                              "lower": [0.0], "upper": [4.0], "max_step": [0.1]}}}, "soar.adaptation.parameters"),
-])
-def test_a_bad_loiter_config_names_its_key(override, key):
-    with pytest.raises(ConfigError) as err:
-        load_config(preset="soar-loiter", overrides=override)
-    assert err.value.key == key
-
-
-def test_the_loiter_form_needs_every_loop_parameter():
-    with pytest.raises(ConfigError) as err:
-        load_config(preset="soar", overrides={"soar": {"form": "loiter"}})
-    assert err.value.key == "soar.loiter.amplitude_m"

@@ -51,9 +51,10 @@ def test_with_realistic_sensors_the_loiter_needs_the_wind_triangle(seed):
     (`soar-loiter-real-sensors`) it stays up (20 of 20 sustain 300 s)."""
     from sitl.campaign.spec import load_campaign
 
+    tasks = load_campaign("robustness-sensors").tasks()
+
     def flight(preset: str):
-        task = next(t for t in load_campaign("robustness-sensors").tasks()
-                    if t.inputs["controller"] == preset and t.inputs["sensors"] == "realistic"
+        task = next(t for t in tasks if t.inputs["controller"] == preset and t.inputs["sensors"] == "realistic"
                     and t.inputs["seed"] == seed)
         scenario, _ = build_scenario(task.base, task.overrides, task.offsets, task.name, task.source)
         return fly_scenario(scenario, duration_s=90.0)

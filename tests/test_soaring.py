@@ -138,17 +138,25 @@ def test_without_a_located_shear_the_configured_zc_is_flown():
     assert controller.zc == config["soar"]["law"]["zc"]
 
 
-@pytest.mark.parametrize("override, key", [
-    ({"soar": {"law": {"kz": "a"}}}, "soar.law.kz"),
-    ({"soar": {"adaptation": {"enabled": True, "parameters": ["zc", "psi_t"]}}}, "soar.adaptation.amplitude"),
-    ({"soar": {"adaptation": {"parameters": ["wingspan"]}}}, "soar.adaptation.parameters"),
-    ({"soar": {"shear": {"offset": 2.0}}}, "soar.shear.offset"),
-    ({"soar": {"wind": {"source": "pitot"}}}, "soar.wind.source"),
-    ({"soar": {"wind": {"direction_tau_s": -1.0}}}, "soar.wind.direction_tau_s"),
+@pytest.mark.parametrize("preset, override, key", [
+    ("soar", {"soar": {"law": {"kz": "a"}}}, "soar.law.kz"),
+    ("soar", {"soar": {"adaptation": {"enabled": True, "parameters": ["zc", "psi_t"]}}}, "soar.adaptation.amplitude"),
+    ("soar", {"soar": {"adaptation": {"parameters": ["wingspan"]}}}, "soar.adaptation.parameters"),
+    ("soar", {"soar": {"shear": {"offset": 2.0}}}, "soar.shear.offset"),
+    ("soar", {"soar": {"wind": {"source": "pitot"}}}, "soar.wind.source"),
+    ("soar", {"soar": {"wind": {"direction_tau_s": -1.0}}}, "soar.wind.direction_tau_s"),
+    # the loiter law (companion/loiter_law.py)
+    ("soar", {"soar": {"form": "loiter"}}, "soar.loiter.amplitude_m"),  # every loop number is required
+    ("soar-loiter", {"soar": {"form": "figure-eight"}}, "soar.form"),
+    ("soar-loiter", {"soar": {"loiter": {"turn": 2}}}, "soar.loiter.turn"),
+    ("soar-loiter", {"soar": {"loiter": {"bank_min": 1.2, "bank_max": 1.0}}}, "soar.loiter.bank_min"),
+    ("soar-loiter", {"soar": {"adaptation": {"enabled": True, "parameters": ["psi_t"], "amplitude": [0.1],
+                                             "gain": [0.1], "lower": [0.0], "upper": [4.0], "max_step": [0.1]}}},
+     "soar.adaptation.parameters"),  # the loiter law adapts zc only
 ])
-def test_a_bad_soaring_config_names_its_key(override, key):
+def test_a_bad_soaring_config_names_its_key(preset, override, key):
     with pytest.raises(ConfigError) as err:
-        load_config(preset="soar", overrides=override)
+        load_config(preset=preset, overrides=override)
     assert err.value.key == key
 
 

@@ -296,7 +296,7 @@ def flood_latency(seconds: float, rate_hz: float = 10_000.0, source: str = "fore
         before = [latency[t] for t in warm if t in latency and not sent[t][1]]
         during = [latency[t] for t in warm if t in latency and sent[t][1]]
         result.update(before=before, during=during, unanswered=sum(t not in latency for t in sent),
-                      late=sum(latency.get(t, math.inf) > 0.02 for t in sent), frames=k)
+                      late=sum(v > 0.02 for v in latency.values()), frames=k)
     finally:
         if flooder is not None:
             flooder.wait(timeout=30)
