@@ -1,14 +1,16 @@
 """Soaring through real ArduPlane (issue 11, items 4-5): the soaring controller flies ArduPlane SITL,
 ArduPlane flies the JSON (JSBSim) albatross in the logistic shear of ``default`` (W0 7.8, layer at 5 m).
 
-Three flights of ``duration`` (300 s) by ``python -m sitl run``:
+Four flights of ``duration`` (300 s) by ``python -m sitl run``:
 
 1. ``arduplane-json-soar``: preset soar-real-sensors with the pitch setpoint (``setpoint.pitch``: the
    companion holds the CL schedule by commanding pitch, roll and pitch bits of SET_ATTITUDE_TARGET);
 2. the same with the option off (roll only: TECS flies pitch for AIRSPEED_CRUISE 16 m/s);
 3. our own bridge (its own bank and CL loops, the CL schedule on) from the state in which the
    companion takes the glider over on ArduPlane (about 12 m up, 16 m/s, heading North: the tow
-   is 18 m up, and ArduPlane flies the ~5 s from the release to the companion's first setpoint).
+   is 18 m up, and ArduPlane flies the ~5 s from the release to the companion's first setpoint);
+4. ``arduplane-json-soar-loiter``: flight 1 with the loiter law (preset soar-loiter-real-sensors, a
+   loop always turning left; ArduPlane's roll limit raised to 85 deg for its 82 deg of bank).
 
 Reported: time aloft (from the companion's start to the physics' ditch), the least-squares energy
 slope over that time (report.json), the mean energy change per soaring cycle; for the ArduPlane
@@ -35,6 +37,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "sitl" / "scenarios" / "arduplane-json-soar.yaml"
+LOITER = ROOT / "sitl" / "scenarios" / "arduplane-json-soar-loiter.yaml"
 DEFAULT = ROOT / "sitl" / "scenarios" / "default.yaml"
 TAKEOVER = {"x": 0.0, "y": 0.0, "z": 12.0, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}
 
@@ -93,11 +96,13 @@ def main(duration: float = 300.0) -> list[str]:
     bridge = yaml.safe_load(DEFAULT.read_text())
     bridge["initial"] = dict(TAKEOVER)
     bridge["companion"] = {"preset": "soar-real-sensors"}
+    loiter = yaml.safe_load(LOITER.read_text())
     lines = []
     with tempfile.TemporaryDirectory(prefix="bench_ap_soar_") as tmp:
         for name, scenario in (("ArduPlane, pitch setpoint", with_pitch), ("ArduPlane, roll only (TECS)", without),
-                               ("our bridge from the take-over state", bridge)):
-            out = Path(tmp) / name.split(",")[0].replace(" ", "_") / str(len(lines))
+                               ("our bridge from the take-over state", bridge),
+                               ("ArduPlane, loiter law, pitch setpoint", loiter)):
+            out = Path(tmp) / name.split(",")[0].replace(" ", "_") / str(len(lines))  # one folder per flight
             r = analyse(run(scenario, out, duration, binary), out / "run")
             line = (f"{name}: aloft {r['aloft_s']:.1f} of {duration:g} s, energy slope {r['slope']:+.3f} m/s, "
                     f"{r['cycles']} cycles, mean de per cycle {r['de_cycle']:+.2f} m")
@@ -105,7 +110,7 @@ def main(duration: float = 300.0) -> list[str]:
                 c = r["CL"]
                 line += (f"; CL flown - schedule: mean {c['bias']:+.2f}, mean |.| {c['mean_abs']:.2f}, within 0.2: "
                          f"{100 * c['within_0.2']:.0f} %, CL mean {c['CL_mean']:.2f}")
-                if with_pitch is scenario:
+                if scenario is with_pitch or scenario is loiter:
                     line += (f"; pitch - setpoint: mean {r['pitch_bias_deg']:+.1f}, mean |.| {r['pitch_err_deg']:.1f} deg; "
                              f"alpha without sideslip from the true attitude - true alpha: mean "
                              f"{r['alpha_geometry_deg']:+.1f} deg, mean |beta| {r['beta_deg']:.1f} deg")

@@ -215,3 +215,22 @@ def test_arduplane_follows_the_companions_pitch_setpoint(arduplane_binary, tmp_p
         flown[pitch_deg] = sum(last) / len(last)
     assert abs(flown[9.0] - 9.0) < 3.0 and abs(flown[-3.0] + 3.0) < 3.0, flown
     assert flown[9.0] - flown[-3.0] > 8.0, flown
+
+
+def test_the_loiter_law_soars_through_arduplane_for_a_minute(arduplane_binary, run_cli, tmp_path):
+    """The loiter law through real ArduPlane (about 25 s): a minute of its loop without touching 1 m,
+    banked past ArduPlane's default 60 deg limit (the scenario raises ROLL_LIMIT_DEG to 85). Over
+    300 s it stays up in 5 of 6 flights (docs/arduplane.md); the first minute in all six."""
+    import json
+    import re
+
+    out = tmp_path / "run"
+    done = run_cli("sitl", "run", "arduplane-json-soar-loiter", "--out", out, "--duration", "60", "--no-figures",
+                   timeout=240)
+    report = json.loads((out / "report.json").read_text())
+    assert done.returncode == 0, (done.stdout, done.stderr, report.get("failed"), report["metrics"]["z_range"])
+    assert report["metrics"]["ditch_time"] is None and report["metrics"]["z_range"][0] >= 1.0
+    companion_log = (out / "companion.log").read_text()
+    assert len([ln for ln in companion_log.splitlines() if ln.startswith("cycle ")]) >= 5  # a loop of 9-10 s
+    low, high = (float(v) for v in re.search(r"phi_sp_range=([-+\d.]+)deg\.\.([-+\d.]+)deg", companion_log).groups())
+    assert low >= 0.0 and high > 60.0  # always turning left, and past the default roll limit

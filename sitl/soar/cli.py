@@ -1,4 +1,4 @@
-"""``python -m sitl soar``: a scenario flown offline with its per-cycle table, or the least sustained wind.
+"""``python -m sitl soar``: a scenario flown offline with its per-cycle table, its turns' energy map, or the least sustained wind.
 
 ``soar fly SCENARIO`` flies it in one process (``sitl.soar.offline``: the bridge's plant,
 the companion's controller and envelope, no MAVLink) and prints one row per cycle.
@@ -8,7 +8,11 @@ n <= 5, energy slope >= -0.005 m/s over the scenario's energy_slope_window_s, 20
 default: ``sitl.soar.offline.SUSTAINED``), and compares it with the optimal-control
 baseline's least wind for that profile (docs/optimal.md, travel pattern, CL fixed). Each
 flight of the bisection is a campaign task (``sitl.campaign.task.run_task``, offline), the
-function every campaign row comes from. Exit 2 on a bad scenario.
+function every campaign row comes from. ``soar turns SCENARIO --seeds N`` flies it offline
+with turbulence seeds 1..N (one flight in smooth air) and pools the loop's full turns by
+their bottom height (``sitl.soar.turns``): how much energy a turn gains or loses against
+how low it went, and the energy slope of each window of the scenario's energy_slope_window_s
+(200 s) flown, every half window: its spread over long flights. Exit 2 on a bad scenario.
 """
 
 from __future__ import annotations
@@ -24,6 +28,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     fly = sub.add_parser("fly", help="fly a scenario offline and print its cycles")
     fly.add_argument("scenario", help="a scenario YAML file or a shipped name")
     fly.add_argument("--duration", type=float, default=None, help="override duration_s")
+    turns = sub.add_parser("turns", help="fly a one-way loop offline and map each turn's energy change by its bottom")
+    turns.add_argument("scenario", help="a scenario YAML file or a shipped name (a law that turns one way: loiter)")
+    turns.add_argument("--seeds", type=int, default=1,
+                       help="fly turbulence seeds 1..N (the scenario needs a turbulence section for N > 1)")
+    turns.add_argument("--duration", type=float, default=None, help="override duration_s")
     least = sub.add_parser("least-wind", help="bisect the least wind at which a scenario sustains")
     least.add_argument("scenario", help="a scenario YAML file or a shipped name (its wind strength is varied)")
     least.add_argument("--low", type=float, default=None, help="lowest strength tried (default: the optimal least wind)")
@@ -57,6 +66,8 @@ def run(args: argparse.Namespace) -> int:
     from sitl.soar.offline import flight_report, fly_scenario, sustained
 
     scenario = load_scenario(args.scenario)
+    if args.action == "turns":
+        return run_turns(args, scenario)
     if args.action == "fly":
         if args.duration is not None:
             scenario = scenario.with_duration(args.duration)
@@ -84,4 +95,50 @@ def run(args: argparse.Namespace) -> int:
         low, high = (low, mid) if ok else (mid, high)
     print(f"least sustained {key} for {scenario.name} on {scenario.plant}: {high:.2f} m/s "
           f"(bracket {low:.2f}..{high:.2f}); optimal baseline {optimal:g} m/s; ratio {high / optimal:.2f}")
+    return 0
+
+
+def run_turns(args: argparse.Namespace, scenario) -> int:
+    """``soar turns``: the pooled energy map of the flights' turns, each flight's line, and the
+    spread of the energy slope over the flights' windows."""
+    import numpy as np
+
+    from companion.objective import total_energy
+    from companion.schema import ConfigError, load_yaml
+    from sitl.campaign.spec import build_scenario
+    from sitl.run.scenario import resolve_path
+    from sitl.soar.offline import fly_scenario
+    from sitl.soar.turns import alternation, energy_map, map_text, turns, window_slopes
+
+    if args.seeds < 1:
+        raise ConfigError("--seeds", f"must be at least 1, got {args.seeds}")
+    if args.seeds > 1 and not scenario.world.get("turbulence"):
+        raise ConfigError("turbulence", "--seeds > 1 varies the turbulence seed; this scenario has no turbulence")
+    base = load_yaml(resolve_path(args.scenario))
+    if args.duration is not None:
+        scenario = scenario.with_duration(args.duration)
+        base["duration_s"] = scenario.duration_s
+    pooled, slopes = [], []
+    window = float(scenario.criteria.get("energy_slope_window_s", 200.0))
+    least = scenario.criteria.get("min_energy_slope_mps")
+    for seed in range(1, args.seeds + 1):
+        flown = scenario if args.seeds == 1 else build_scenario(
+            base, {"turbulence.seed": seed}, {}, f"{scenario.name}@seed={seed}", scenario.source)[0]
+        flight = fly_scenario(flown)
+        flight_turns = turns(flight.column("t"), flight.column("z"), flight.column("V"), flight.column("psi"))
+        pooled += flight_turns
+        slopes += window_slopes(flight.column("t"), total_energy(flight.column("V"), flight.column("z")), window,
+                                window / 2.0, t_end=flight.aloft_s, start_s=window / 2.0)
+        print(f"seed {seed}: aloft {flight.aloft_s:.1f} s, {len(flight_turns)} turns, "
+              f"turn-to-turn correlation of de {alternation(flight_turns):+.2f}", flush=True)
+    if not pooled:
+        print(f"no full turns in {scenario.name}: its law does not loop one way (an S-cycle?)")
+        return 1
+    print(map_text(energy_map(pooled)))
+    if slopes:
+        line = (f"energy slope over {len(slopes)} windows of {window:g} s flown (every {window / 2:g} s from "
+                f"{window / 2:g} s): mean {np.mean(slopes):+.4f} m/s, sd {np.std(slopes):.4f}")
+        if least is not None:
+            line += f", {100 * np.mean(np.array(slopes) >= least):.0f} % at or above the criterion {least:g}"
+        print(line)
     return 0

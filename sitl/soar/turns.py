@@ -1,0 +1,143 @@
+"""A loop flown one way, taken apart one turn at a time: each turn's bottom height and energy change.
+
+The loiter law (``companion.loiter_law``) turns the same way all the time, so its flight
+splits naturally into turns: a turn ends each time the unwrapped heading has gone a full
+2 pi further from where the flight started. ``turns`` summarises each (its lowest and
+highest height, least airspeed, and the specific energy e = z + V^2/2g at its start and
+end); ``energy_map`` pools many turns by their bottom height. That map is what the loop's
+energy balance rests on: a turn that bottoms in the shear layer gains energy, one that stays
+above it loses energy to drag. (The altitude-minimum cycles of ``companion.cycles`` cannot
+show this: their lowest point is always one of the two minima they run between.)
+``window_slopes`` is the other half of the balance: the energy slope a run report judges
+(``sitl.run.report.energy_slope``, over the last 200 s), taken over every 200 s window of a
+long flight, so its spread shows how often a loop that is energy-neutral on average fails
+that criterion by chance.
+
+Pure: arrays in, dataclasses out. ``python -m sitl soar turns`` flies the flights and prints
+the map.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from companion.objective import total_energy
+from sitl.run.report import energy_slope
+
+#: Bottom-height bins (m) of ``energy_map``, as (low, high) edges.
+DEFAULT_BINS = (0.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, math.inf)
+
+
+@dataclass(frozen=True)
+class Turn:
+    """One full turn of the heading: times (s), heights (m), airspeed (m/s), energies (m)."""
+
+    t_start: float
+    t_end: float
+    z_bottom: float
+    z_top: float
+    V_min: float
+    e_start: float
+    e_end: float
+
+    @property
+    def delta_e(self) -> float:
+        return self.e_end - self.e_start
+
+
+@dataclass(frozen=True)
+class EnergyBin:
+    """The turns whose bottom lies in [low, high) m: how many, their mean and spread of delta e (m)."""
+
+    low: float
+    high: float
+    count: int
+    mean_delta_e: float
+    sd_delta_e: float
+    share: float  # of all turns pooled
+
+
+def turns(t: np.ndarray, z: np.ndarray, V: np.ndarray, psi: np.ndarray, g: float = 9.80665,
+          min_samples: int = 10) -> list[Turn]:
+    """The flight's complete turns, either way round (``psi``: heading in rad, any wrap).
+
+    The partial turns at the start and at the end are left out; so is a "turn" of fewer
+    than ``min_samples`` samples (a heading that swings back and forth across a boundary)."""
+    t, z, V, psi = (np.asarray(a, dtype=float) for a in (t, z, V, psi))
+    if not len(t) == len(z) == len(V) == len(psi):
+        raise ValueError("turns: t, z, V and psi must have one sample each")
+    if len(t) < 2:
+        return []
+    unwrapped = np.unwrap(psi)
+    direction = 1.0 if unwrapped[-1] >= unwrapped[0] else -1.0
+    index = np.floor(direction * (unwrapped - unwrapped[0]) / (2.0 * math.pi)).astype(int)
+    e = total_energy(V, z, g)
+    out = []
+    for k in range(1, int(index.max())):
+        rows = np.flatnonzero(index == k)
+        if len(rows) < min_samples:
+            continue
+        # to the next turn's first sample, so that the turns' energy changes add up
+        span = slice(rows[0], min(rows[-1] + 2, len(t)))
+        out.append(Turn(t_start=float(t[span][0]), t_end=float(t[span][-1]), z_bottom=float(z[span].min()),
+                        z_top=float(z[span].max()), V_min=float(V[span].min()), e_start=float(e[span][0]),
+                        e_end=float(e[span][-1])))
+    return out
+
+
+def energy_map(pooled: Sequence[Turn], edges: Sequence[float] = DEFAULT_BINS) -> list[EnergyBin]:
+    """The pooled turns binned by bottom height; empty bins are left out."""
+    if list(edges) != sorted(edges) or len(edges) < 2:
+        raise ValueError(f"energy map bin edges must be increasing, got {list(edges)}")
+    bottoms = np.array([tr.z_bottom for tr in pooled])
+    gains = np.array([tr.delta_e for tr in pooled])
+    out = []
+    for low, high in zip(edges[:-1], edges[1:]):
+        chosen = (bottoms >= low) & (bottoms < high) if len(pooled) else np.zeros(0, bool)
+        if chosen.any():
+            out.append(EnergyBin(low=low, high=high, count=int(chosen.sum()), mean_delta_e=float(gains[chosen].mean()),
+                                 sd_delta_e=float(gains[chosen].std()), share=float(chosen.mean())))
+    return out
+
+
+def alternation(sequence: Sequence[Turn]) -> float:
+    """The correlation of each turn's delta e with the next one's (one flight's turns, in order).
+
+    Near -1: the loop alternates a gaining turn with a losing one (a period-two loop), near 0:
+    the gains are independent, NaN: fewer than three turns."""
+    gains = np.array([tr.delta_e for tr in sequence])
+    if len(gains) < 3 or np.std(gains[:-1]) == 0 or np.std(gains[1:]) == 0:
+        return math.nan
+    return float(np.corrcoef(gains[:-1], gains[1:])[0, 1])
+
+
+def window_slopes(t: np.ndarray, e: np.ndarray, window_s: float = 200.0, step_s: float = 100.0,
+                  t_end: float | None = None, start_s: float = 100.0) -> list[float]:
+    """The least-squares energy slope (m/s) of each ``window_s`` window ending at start_s +
+    window_s, then every ``step_s``, up to ``t_end`` (the ditch: only what was flown)."""
+    if not (window_s > 0 and step_s > 0):
+        raise ValueError(f"window slopes need window_s and step_s > 0, got {window_s}, {step_s}")
+    t = np.asarray(t, dtype=float)
+    last = t[-1] if t_end is None else min(t_end, t[-1])
+    out = []
+    end = start_s + window_s
+    while end <= last + 0.1:  # the last sample of a flight of whole seconds is one tick short
+        inside = t >= end - window_s - 1e-9
+        slope, _ = energy_slope(t[inside], np.asarray(e, dtype=float)[inside], window_s, t_end=end)
+        if slope is not None:
+            out.append(slope)
+        end += step_s
+    return out
+
+
+def map_text(bins: Sequence[EnergyBin]) -> str:
+    """The map as a fixed-width table."""
+    lines = ["bottom (m)   turns  share  mean de (m)  sd de (m)"]
+    for b in bins:
+        span = f"{b.low:g}-{b.high:g}" if math.isfinite(b.high) else f">= {b.low:g}"
+        lines.append(f"{span:<11} {b.count:6d} {100 * b.share:5.1f}% {b.mean_delta_e:+12.2f} {b.sd_delta_e:10.2f}")
+    return "\n".join(lines)

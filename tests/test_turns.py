@@ -1,0 +1,94 @@
+"""A one-way loop taken apart by turns (sitl.soar.turns) and ``python -m sitl soar turns``."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sitl.soar.turns import Turn, alternation, energy_map, map_text, turns, window_slopes
+
+
+def _loop(n_turns: float, direction: float = 1.0, samples_per_turn: int = 100):
+    """A loop at 1 turn per 6 s, lowest half-way round, whose bottom alternates 2.5 m / 6.5 m."""
+    t = np.arange(int(n_turns * samples_per_turn)) * 6.0 / samples_per_turn
+    heading = direction * 2.0 * math.pi * t / 6.0
+    k = np.floor(t / 6.0)
+    bottom = np.where(k % 2 == 0, 2.5, 6.5)
+    z = bottom + 5.0 * (1.0 + np.cos(2.0 * math.pi * t / 6.0))
+    V = np.full_like(t, 15.0)
+    return t, z, V, np.angle(np.exp(1j * heading))  # the heading wrapped to (-pi, pi], as measured
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_a_loop_splits_into_its_full_turns_either_way_round(direction):
+    t, z, V, psi = _loop(6.5, direction)
+    found = turns(t, z, V, psi)
+    assert len(found) == 5  # the first and the last, partial, turns are not counted
+    assert [round(tr.z_bottom, 1) for tr in found] == [6.5, 2.5, 6.5, 2.5, 6.5]
+    assert all(tr.t_end - tr.t_start == pytest.approx(6.0, abs=0.1) for tr in found)
+    assert all(a.e_end == b.e_start for a, b in zip(found, found[1:]))  # the turns' energy changes add up
+
+
+def test_a_heading_that_never_turns_has_no_turns():
+    t = np.linspace(0.0, 60.0, 600)
+    assert turns(t, 5.0 + np.sin(t), np.full_like(t, 15.0), 0.3 * np.sin(t)) == []
+    with pytest.raises(ValueError, match="one sample each"):
+        turns(t, t, t, t[:-1])
+
+
+def _turn(bottom: float, de: float) -> Turn:
+    return Turn(t_start=0.0, t_end=6.0, z_bottom=bottom, z_top=bottom + 10.0, V_min=12.0, e_start=25.0,
+                e_end=25.0 + de)
+
+
+def test_the_energy_map_pools_turns_by_their_bottom():
+    pooled = [_turn(2.5, 10.0), _turn(2.7, 8.0), _turn(6.5, -10.0), _turn(9.0, -12.0)]
+    bins = energy_map(pooled)
+    assert [(b.low, b.high, b.count) for b in bins] == [(2.0, 3.0, 2), (6.0, 8.0, 1), (8.0, math.inf, 1)]
+    assert bins[0].mean_delta_e == pytest.approx(9.0) and bins[0].sd_delta_e == pytest.approx(1.0)
+    assert sum(b.share for b in bins) == pytest.approx(1.0)
+    assert ">= 8" in map_text(bins)
+    with pytest.raises(ValueError, match="increasing"):
+        energy_map(pooled, (0.0, 3.0, 2.0))
+
+
+def test_alternation_tells_a_period_two_loop_from_independent_turns():
+    assert alternation([_turn(2.5, (-1) ** k * 10.0) for k in range(20)]) == pytest.approx(-1.0)
+    rng = np.random.default_rng(3)
+    assert abs(alternation([_turn(3.0, d) for d in rng.normal(size=400)])) < 0.2
+    assert math.isnan(alternation([_turn(3.0, 1.0), _turn(3.0, 2.0)]))
+
+
+def test_window_slopes_fit_every_window_flown_and_none_past_the_ditch():
+    t = np.arange(0.0, 600.0, 0.02)
+    e = 20.0 + 0.01 * t + np.sin(2.0 * math.pi * t / 6.7)  # a trend under a loop's swing
+    slopes = window_slopes(t, e)
+    assert len(slopes) == 4  # windows ending at 300, 400, 500 and 600 s
+    assert slopes == pytest.approx([0.01] * 4, abs=0.001)
+    assert len(window_slopes(t, e, t_end=450.0)) == 2
+    assert window_slopes(t, e, t_end=250.0) == []
+    with pytest.raises(ValueError, match="step_s"):
+        window_slopes(t, e, step_s=0.0)
+
+
+def test_soar_turns_maps_the_loiter_laws_turns_offline():
+    """60 s of the loiter law in smooth air: turns that bottom in the shear layer (2-3 m) gain
+    energy and those that stay above it (>= 6 m) lose it."""
+    proc = subprocess.run([sys.executable, "-m", "sitl", "soar", "turns", "soar-jsbsim-loiter", "--duration", "60"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("seed 1: aloft 60.0 s")
+    rows = {ln.split()[0]: float(ln.split()[3]) for ln in lines[2:]}
+    assert rows["2-3"] > 0 > rows["6-8"], proc.stdout
+
+
+def test_soar_turns_refuses_seeds_without_turbulence():
+    proc = subprocess.run([sys.executable, "-m", "sitl", "soar", "turns", "soar-jsbsim-loiter", "--seeds", "3"],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "turbulence" in proc.stderr
