@@ -75,16 +75,18 @@ def test_window_slopes_fit_every_window_flown_and_none_past_the_ditch():
         window_slopes(t, e, step_s=0.0)
 
 
-def test_soar_turns_maps_the_loiter_laws_turns_offline():
+def test_soar_turns_maps_the_loiter_laws_turns_offline(tmp_path):
     """60 s of the loiter law in smooth air: turns that bottom in the shear layer (2-3 m) gain
-    energy and those that stay above it (>= 6 m) lose it."""
-    proc = subprocess.run([sys.executable, "-m", "sitl", "soar", "turns", "soar-jsbsim-loiter", "--duration", "60"],
-                          capture_output=True, text=True, timeout=120)
+    energy and those that stay above it (>= 6 m) lose it; the figure is drawn."""
+    figure = tmp_path / "turns.png"
+    proc = subprocess.run([sys.executable, "-m", "sitl", "soar", "turns", "soar-jsbsim-loiter", "--duration", "60",
+                           "--figure", str(figure)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[0].startswith("seed 1: aloft 60.0 s")
-    rows = {ln.split()[0]: float(ln.split()[3]) for ln in lines[2:]}
+    rows = {ln.split()[0]: float(ln.split()[3]) for ln in lines[2:] if ln[:1].isdigit()}
     assert rows["2-3"] > 0 > rows["6-8"], proc.stdout
+    assert figure.stat().st_size > 10_000
 
 
 def test_soar_turns_refuses_seeds_without_turbulence():

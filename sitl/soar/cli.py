@@ -33,6 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     turns.add_argument("--seeds", type=int, default=1,
                        help="fly turbulence seeds 1..N (the scenario needs a turbulence section for N > 1)")
     turns.add_argument("--duration", type=float, default=None, help="override duration_s")
+    turns.add_argument("--figure", default=None, help="also draw the map and the first flight's turns to this PNG")
     least = sub.add_parser("least-wind", help="bisect the least wind at which a scenario sustains")
     least.add_argument("scenario", help="a scenario YAML file or a shipped name (its wind strength is varied)")
     least.add_argument("--low", type=float, default=None, help="lowest strength tried (default: the optimal least wind)")
@@ -108,7 +109,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     from sitl.campaign.spec import build_scenario
     from sitl.run.scenario import resolve_path
     from sitl.soar.offline import fly_scenario
-    from sitl.soar.turns import alternation, energy_map, map_text, turns, window_slopes
+    from sitl.soar.turns import alternation, energy_map, map_text, turns, turns_figure, window_slopes
 
     if args.seeds < 1:
         raise ConfigError("--seeds", f"must be at least 1, got {args.seeds}")
@@ -118,7 +119,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     if args.duration is not None:
         scenario = scenario.with_duration(args.duration)
         base["duration_s"] = scenario.duration_s
-    pooled, slopes = [], []
+    pooled, slopes, first = [], [], None
     window = float(scenario.criteria.get("energy_slope_window_s", 200.0))
     least = scenario.criteria.get("min_energy_slope_mps")
     for seed in range(1, args.seeds + 1):
@@ -127,6 +128,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         flight = fly_scenario(flown)
         flight_turns = turns(flight.column("t"), flight.column("z"), flight.column("V"), flight.column("psi"))
         pooled += flight_turns
+        first = flight_turns if first is None else first
         slopes += window_slopes(flight.column("t"), total_energy(flight.column("V"), flight.column("z")), window,
                                 window / 2.0, t_end=flight.aloft_s, start_s=window / 2.0)
         print(f"seed {seed}: aloft {flight.aloft_s:.1f} s, {len(flight_turns)} turns, "
@@ -135,6 +137,8 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         print(f"no full turns in {scenario.name}: its law does not loop one way (an S-cycle?)")
         return 1
     print(map_text(energy_map(pooled)))
+    if args.figure:
+        print(f"figure: {turns_figure(pooled, first, args.figure, f'{scenario.name}, {args.seeds} flight(s)')}")
     if slopes:
         line = (f"energy slope over {len(slopes)} windows of {window:g} s flown (every {window / 2:g} s from "
                 f"{window / 2:g} s): mean {np.mean(slopes):+.4f} m/s, sd {np.std(slopes):.4f}")

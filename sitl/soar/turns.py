@@ -141,3 +141,36 @@ def map_text(bins: Sequence[EnergyBin]) -> str:
         span = f"{b.low:g}-{b.high:g}" if math.isfinite(b.high) else f">= {b.low:g}"
         lines.append(f"{span:<11} {b.count:6d} {100 * b.share:5.1f}% {b.mean_delta_e:+12.2f} {b.sd_delta_e:10.2f}")
     return "\n".join(lines)
+
+
+def turns_figure(pooled: Sequence[Turn], first_flight: Sequence[Turn], path, title: str = ""):
+    """Two panels: every pooled turn's energy change against its bottom height (with the bin
+    means), and the first flight's energy change turn after turn (the alternation)."""
+    from pathlib import Path
+
+    from sitl.figures import _pyplot
+
+    plt = _pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.2))
+    left.scatter([tr.z_bottom for tr in pooled], [tr.delta_e for tr in pooled], s=6, alpha=0.35, color="tab:blue",
+                 label=f"{len(pooled)} turns")
+    bins = energy_map(pooled)
+    centres = [0.5 * (b.low + min(b.high, b.low + 2.0)) for b in bins]
+    left.errorbar(centres, [b.mean_delta_e for b in bins], yerr=[b.sd_delta_e for b in bins], color="black",
+                  marker="o", capsize=3, label="bin mean +- sd")
+    left.axhline(0.0, color="grey", lw=0.8)
+    left.set(xlabel="turn's lowest height (m)", ylabel="energy change over the turn (m)")
+    left.legend(loc="upper right")
+    index = np.arange(1, len(first_flight) + 1)
+    right.plot(index, [tr.delta_e for tr in first_flight], marker=".", color="tab:red")
+    right.axhline(0.0, color="grey", lw=0.8)
+    right.set(xlabel="turn (first flight)", ylabel="energy change over the turn (m)",
+              title=f"turn-to-turn correlation {alternation(first_flight):+.2f}")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
