@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import re
 import shutil
 import signal
 import socket
@@ -297,6 +298,29 @@ def fly(scenario: Scenario, out_dir: Path, via_mavproxy: bool = False,
                    commands={r: c.argv for r, c in everyone.items()}, events=events)
 
 
+#: How long the companion may take to receive the bridge's last frame after the bridge is done.
+DRAIN_S = 1.0
+
+
+def _drain(tail: TlogTail, bridge: Child) -> None:
+    """Wait (at most DRAIN_S) until the companion has logged the bridge's last frame.
+
+    The bridge sends its last frame and exits; through MAVProxy that frame can still be on
+    its way when the bridge's summary is read, and a companion stopped at once would miss
+    it, so the same flight would end its record a frame early (its e_end differing) in some
+    runs and not others. A flight whose frame never comes (a lost link) waits the bound."""
+    match = re.search(r"sim_time=([0-9.]+)s", bridge.output().split(BRIDGE_SUMMARY, 1)[-1])
+    if match is None:
+        return
+    last_s = float(match.group(1))
+    deadline = time.monotonic() + DRAIN_S
+    while time.monotonic() < deadline:
+        tail.poll(time.monotonic())
+        if tail.vehicle_time_s is not None and tail.vehicle_time_s >= last_s - 1e-3:
+            return
+        time.sleep(POLL_S)
+
+
 class _StartError(RuntimeError):
     pass
 
@@ -329,6 +353,7 @@ def _watch(roles: dict[str, Child], tail: TlogTail, scenario: Scenario, started:
         if monitor is not None:
             monitor(roles, tail, now)
         if bridge.has_printed(BRIDGE_SUMMARY):
+            _drain(tail, bridge)
             return None  # the flight is over: stop the companion before it sees the link go quiet
         if restart is not None and "companion-1" not in retired and tail.vehicle_time_s is not None \
                 and tail.flown_s >= restart["kill_at_s"]:
