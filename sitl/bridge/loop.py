@@ -3,11 +3,7 @@
 Each tick k at plant time t_k: read input, send the due telemetry (ATTITUDE last, all
 stamped time_boot_ms = round(t_k * 1000)), then in lockstep wait for a setpoint stamped
 >= t_k (or count a missed frame after the timeout), then advance the plant by a whole
-number of physics steps to t_{k+1}. In lockstep input is read only while waiting, and
-only up to that setpoint: whatever the client sends between two setpoints (a command, a
-stream request) is handled at the same point of the same tick in every run, whatever the
-link's latency (once the flight runs: the wait for the client's first HEARTBEAT is paced by
-the wall clock). Real time paces ticks to the wall clock and never
+number of physics steps to t_{k+1}. Real time paces ticks to the wall clock and never
 waits for setpoints. Before a client's first HEARTBEAT the sim does not advance. With
 sensors configured, every frame reports the measured state (``sitl.bridge.sensors``).
 A planned reboot (``Reboot``) restarts the vehicle in flight: silent for a while (the
@@ -111,7 +107,6 @@ class Bridge:
         self._boot_unix_us = self._start_unix_us
         self._wall_start: float | None = None
         self._frame_had_peer = False
-        self._held: list[Any] = []  # lockstep: what arrived after the current frame's setpoint
         self._cpu_start = 0.0
         self._last_report = time.perf_counter()
 
@@ -144,32 +139,21 @@ class Bridge:
             for _ in range(self.pacing.steps_per_tick):
                 self.plant.step(0.0)
         self.vehicle = self.reboot.new_vehicle()
-        self._held = []  # sent to the vehicle that is gone
         self._boot_unix_us = self._start_unix_us + int(self.boot_t * 1e6)
 
-    def poll(self, until_stamp_ms: int | None = None) -> None:
-        """Handle what arrived, in arrival order; replies go out at once.
-
-        ``until_stamp_ms`` (lockstep): stop after the first setpoint stamped at least that and
-        keep the rest for the next call. What the client sent after its answer to frame k is
-        then handled while the bridge waits for its answer to frame k+1, however fast it
-        arrived, so a command's effect (a stream rate, a mode) lands on the same frame in every
-        run, on a fast loopback and through MAVProxy alike."""
-        msgs = self._held + self.link.read() if self._held else self.link.read()
-        self._held = []
+    def poll(self) -> None:
+        """Handle everything that arrived; replies go out at once."""
+        msgs = self.link.read()
         if not msgs:
             return
         now = self.now_ms()
         vehicle = self.vehicle
         replies: list[Any] = []
-        for i, msg in enumerate(msgs):
+        for msg in msgs:
             if type(msg) is tuple:  # a setpoint the link decoded itself; never any reply
                 vehicle.handle_setpoint(msg, now)
             else:
                 replies.extend(vehicle.handle(msg, now))
-            if until_stamp_ms is not None and vehicle.latest_setpoint_stamp_ms >= until_stamp_ms:
-                self._held = msgs[i + 1:]
-                break
         if replies:
             self.link.send_now(replies)
 
@@ -212,15 +196,13 @@ class Bridge:
         deadline = time.perf_counter() + self.pacing.timeout_s
         vehicle = self.vehicle
         t_ms = frame_ms - int(round(self.pacing.latency_s * 1000.0))  # the oldest stamp that will do
-        if self._held:
-            self.poll(t_ms)  # what came after the last frame's setpoint, first
         while vehicle.latest_setpoint_stamp_ms < t_ms and self.stop_reason is None:
             remaining = deadline - time.perf_counter()
             if remaining > 0:
                 self.link.wait(remaining, self.pacing.spin_s)
                 if self.stop_reason is not None:
                     return
-            self.poll(t_ms)
+            self.poll()
             if vehicle.latest_setpoint_stamp_ms >= t_ms:
                 return
             if deadline - time.perf_counter() <= 0:
@@ -268,8 +250,7 @@ class Bridge:
                 if self._reboots_due and self.plant.t >= self._reboots_due[0] - 1e-9 and tick > 0:
                     self._reboot()
                     streams = self.vehicle.streams
-                if not pacing.lockstep or tick == 0:
-                    self.poll()  # in lockstep the client's messages are handled in the wait (poll)
+                self.poll()
                 t_ms = self.now_ms()
                 self.vehicle.bank_command(t_ms)
                 sent_attitude = self.send_frame(streams.due(tick))

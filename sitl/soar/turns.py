@@ -65,8 +65,9 @@ def turns(t: np.ndarray, z: np.ndarray, V: np.ndarray, psi: np.ndarray, g: float
           min_samples: int = 10) -> list[Turn]:
     """The flight's complete turns, either way round (``psi``: heading in rad, any wrap).
 
-    The partial turns at the start and at the end are left out; so is a "turn" of fewer
-    than ``min_samples`` samples (a heading that swings back and forth across a boundary)."""
+    The partial turns at the start and at the end are left out (so a ditched flight's last
+    turn, the one that met the sea, is not among them); so is a "turn" of fewer than
+    ``min_samples`` samples (a heading that swings back and forth across a boundary)."""
     t, z, V, psi = (np.asarray(a, dtype=float) for a in (t, z, V, psi))
     if not len(t) == len(z) == len(V) == len(psi):
         raise ValueError("turns: t, z, V and psi must have one sample each")
