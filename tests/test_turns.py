@@ -41,8 +41,7 @@ def test_a_heading_that_never_turns_has_no_turns():
 
 
 def _turn(bottom: float, de: float) -> Turn:
-    return Turn(t_start=0.0, t_end=6.0, z_bottom=bottom, z_top=bottom + 10.0, V_min=12.0, e_start=25.0,
-                e_end=25.0 + de)
+    return Turn(t_start=0.0, t_end=6.0, z_bottom=bottom, e_start=25.0, e_end=25.0 + de)
 
 
 def test_the_energy_map_pools_turns_by_their_bottom():

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import ctypes
 import os
-import re
 import shutil
 import signal
 import socket
@@ -309,10 +308,11 @@ def _drain(tail: TlogTail, bridge: Child) -> None:
     its way when the bridge's summary is read, and a companion stopped at once would miss
     it, so the same flight would end its record a frame early (its e_end differing) in some
     runs and not others. A flight whose frame never comes (a lost link) waits the bound."""
-    match = re.search(r"sim_time=([0-9.]+)s", bridge.output().split(BRIDGE_SUMMARY, 1)[-1])
-    if match is None:
+    from sitl.run.report import parse_summary
+
+    last_s = (parse_summary(bridge.output(), BRIDGE_SUMMARY.rstrip(":")) or {}).get("sim_time")
+    if not isinstance(last_s, (int, float)):
         return
-    last_s = float(match.group(1))
     deadline = time.monotonic() + DRAIN_S
     while time.monotonic() < deadline:
         tail.poll(time.monotonic())

@@ -2,9 +2,8 @@
 
 The loiter law (``companion.loiter_law``) turns the same way all the time, so its flight
 splits naturally into turns: a turn ends each time the unwrapped heading has gone a full
-2 pi further from where the flight started. ``turns`` summarises each (its lowest and
-highest height, least airspeed, and the specific energy e = z + V^2/2g at its start and
-end); ``energy_map`` pools many turns by their bottom height. That map is what the loop's
+2 pi further from where the flight started. ``turns`` summarises each (its lowest height
+and the specific energy e = z + V^2/2g at its start and end); ``energy_map`` pools many turns by their bottom height. That map is what the loop's
 energy balance rests on: a turn that bottoms in the shear layer gains energy, one that stays
 above it loses energy to drag. (The altitude-minimum cycles of ``companion.cycles`` cannot
 show this: their lowest point is always one of the two minima they run between.)
@@ -34,13 +33,11 @@ DEFAULT_BINS = (0.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, math.inf)
 
 @dataclass(frozen=True)
 class Turn:
-    """One full turn of the heading: times (s), heights (m), airspeed (m/s), energies (m)."""
+    """One full turn of the heading: times (s), its lowest height (m), energies (m)."""
 
     t_start: float
     t_end: float
     z_bottom: float
-    z_top: float
-    V_min: float
     e_start: float
     e_end: float
 
@@ -83,10 +80,9 @@ def turns(t: np.ndarray, z: np.ndarray, V: np.ndarray, psi: np.ndarray, g: float
         if len(rows) < min_samples:
             continue
         # to the next turn's first sample, so that the turns' energy changes add up
-        span = slice(rows[0], min(rows[-1] + 2, len(t)))
-        out.append(Turn(t_start=float(t[span][0]), t_end=float(t[span][-1]), z_bottom=float(z[span].min()),
-                        z_top=float(z[span].max()), V_min=float(V[span].min()), e_start=float(e[span][0]),
-                        e_end=float(e[span][-1])))
+        first, last = rows[0], min(rows[-1] + 1, len(t) - 1)
+        out.append(Turn(t_start=float(t[first]), t_end=float(t[last]), z_bottom=float(z[first:last + 1].min()),
+                        e_start=float(e[first]), e_end=float(e[last])))
     return out
 
 
@@ -98,7 +94,7 @@ def energy_map(pooled: Sequence[Turn], edges: Sequence[float] = DEFAULT_BINS) ->
     gains = np.array([tr.delta_e for tr in pooled])
     out = []
     for low, high in zip(edges[:-1], edges[1:]):
-        chosen = (bottoms >= low) & (bottoms < high) if len(pooled) else np.zeros(0, bool)
+        chosen = (bottoms >= low) & (bottoms < high)
         if chosen.any():
             out.append(EnergyBin(low=low, high=high, count=int(chosen.sum()), mean_delta_e=float(gains[chosen].mean()),
                                  sd_delta_e=float(gains[chosen].std()), share=float(chosen.mean())))
@@ -122,13 +118,12 @@ def window_slopes(t: np.ndarray, e: np.ndarray, window_s: float = 200.0, step_s:
     window_s, then every ``step_s``, up to ``t_end`` (the ditch: only what was flown)."""
     if not (window_s > 0 and step_s > 0):
         raise ValueError(f"window slopes need window_s and step_s > 0, got {window_s}, {step_s}")
-    t = np.asarray(t, dtype=float)
+    t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
     last = t[-1] if t_end is None else min(t_end, t[-1])
     out = []
     end = start_s + window_s
     while end <= last + 0.1:  # the last sample of a flight of whole seconds is one tick short
-        inside = t >= end - window_s - 1e-9
-        slope, _ = energy_slope(t[inside], np.asarray(e, dtype=float)[inside], window_s, t_end=end)
+        slope, _ = energy_slope(t, e, window_s, t_end=end)
         if slope is not None:
             out.append(slope)
         end += step_s
