@@ -86,6 +86,7 @@ class Child:
     log_path: Path
     proc: subprocess.Popen | None = None
     _seen: int = 0
+    listens_on: int | None = None  # a UDP port it binds: the next child starts once it is bound
 
     def has_printed(self, text: str) -> bool:
         """Whether the log holds ``text`` yet (reads only what came since the last look)."""
@@ -166,7 +167,7 @@ def companion_child(python: str, out_dir: Path, port: int) -> Child:
     """The companion process, listening on ``port``, writing ``flight.tlog``."""
     return Child("companion", [python, "-m", "companion", "--connect", f"udpin:127.0.0.1:{port}",
                                "--config", str(out_dir / "companion.yaml"), "--tlog", str(out_dir / TLOG_NAME)],
-                 out_dir / "companion.log")
+                 out_dir / "companion.log", listens_on=port)
 
 
 def restarted_companion(first: Child) -> Child:
@@ -190,6 +191,32 @@ def start(child: Child, cwd: Path | None = None) -> None:
                                       env=env, preexec_fn=_die_with_parent, cwd=cwd)
     finally:
         log.close()
+
+
+def udp_port_bound(port: int) -> bool:
+    """Whether some socket on this machine has bound UDP ``port`` (Linux: /proc/net/udp, udp6)."""
+    for table in ("/proc/net/udp", "/proc/net/udp6"):
+        try:
+            rows = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        if any(int(row.split()[1].rsplit(":", 1)[1], 16) == port for row in rows if len(row.split()) > 1):
+            return True
+    return False
+
+
+def wait_until_listening(child: Child, timeout_s: float) -> None:
+    """Wait (at most ``timeout_s``) until ``child`` has bound its port or exited.
+
+    A peer started earlier would send into a port nobody reads yet: the bridge's first
+    frames, lost in a number that depends on how long the companion took to start."""
+    if child.listens_on is None or not Path("/proc/net/udp").exists():
+        return
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and child.proc is not None and child.proc.poll() is None:
+        if udp_port_bound(child.listens_on):
+            return
+        time.sleep(POLL_S)
 
 
 def stop(children: list[Child], grace_s: float, let_finish: bool = False) -> None:
@@ -261,6 +288,7 @@ def fly(scenario: Scenario, out_dir: Path, via_mavproxy: bool = False,
                 start(c)
             except OSError as err:
                 raise _StartError(f"cannot start the {c.role} ({c.argv[0]}): {err.strerror or err}") from None
+            wait_until_listening(c, t["startup_s"])
         error = _watch(roles, tail, scenario, started, progress, marks, retired, events, monitor, wall_limit_s)
     except _StartError as err:
         error = str(err)
