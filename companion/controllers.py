@@ -97,6 +97,13 @@ SOAR_SCHEMA = {
                                   "(0: no cap)"),
         "turn": Field(int, default=1, choices=(1, -1), doc="1: loop to the left, -1: to the right"),
         "gamma_rate_tau_s": Field(float, default=0.1, minimum=0.0, doc="low-pass of the path-angle rate, s"),
+        "bottom_pullout_g": Field(float, default=0.0, minimum=0.0,
+                                  doc="the dive's planned vertical deceleration onto the loop's bottom, g "
+                                      "(0: the sinusoid all the way down)"),
+        "bottom_window": Field(float, default=0.0, minimum=0.0, maximum=math.pi,
+                               doc="loop phase before the lowest point flown on that profile, rad"),
+        "bottom_max_m": Field(float, default=0.0, minimum=0.0,
+                              doc="the profile's bottom is never above this height, m (0: no ceiling)"),
     },
     "law": {
         "kz": Field(float, doc="bank per metre above zc, rad/m"),

@@ -23,6 +23,19 @@ can still reach the loop's top at that airspeed: a glider low on energy flies a 
 instead of stalling at the top. ``z_mid`` comes from the caller (the shear locator's height
 plus an offset in ``companion.soaring``).
 
+``bottom_pullout_g`` (> 0) lands the dive on the loop's bottom instead of on the sinusoid:
+over the last ``bottom_window`` rad of phase before the lowest point the path-angle
+reference is the one a glider braking its vertical speed at that deceleration (in g) would
+fly to stop exactly at z_bottom = min(z_mid - A0, ``bottom_max_m``) (a glider below it climbs
+back the same way; ``bottom_max_m`` 0 sets no ceiling):
+
+    v_z = -sign(z - z_bottom) sqrt(2 a g |z - z_bottom|),   gamma_ref = asin(v_z / V)
+
+The sinusoid's path angle depends on the phase alone, so a glider that came over the top
+high or fast followed it down to a bottom well above the shear layer (a turn that loses
+energy) or too steeply into the sea; this reference depends on the height still to go.
+The ceiling keeps the bottom low when the shear locator's height wanders up in turbulence.
+
 Pure: ``loiter_bank`` is a function of one measured state; ``PathAngleRate`` is the one
 piece of state (a filtered derivative of the path angle).
 """
@@ -55,6 +68,9 @@ class LoiterLawParams:
     top_airspeed: float = 0.0   # 0: no energy cap on the amplitude
     turn: int = 1               # +1 loops to the left (the paper's phi > 0), -1 to the right
     gamma_rate_tau_s: float = 0.1  # low-pass of the path-angle rate, s
+    bottom_pullout_g: float = 0.0  # a: the dive's planned vertical deceleration, g (0: no bottom profile)
+    bottom_window: float = 0.0     # rad of loop phase before the lowest point that the profile flies
+    bottom_max_m: float = 0.0      # the profile's bottom is never above this height (0: no ceiling)
 
     def __post_init__(self) -> None:
         if self.turn not in (1, -1):
@@ -79,9 +95,21 @@ def loiter_bank(p: LoiterLawParams, z_mid: float, z: float, V: float, gamma: flo
         amplitude = max(0.0, min(amplitude, reachable - z_mid))
     z_ref = z_mid - amplitude * math.cos(theta)
     gamma_ref = p.climb_angle * (amplitude / p.amplitude_m) * math.sin(theta) + p.kz * (z_ref - z)
+    if p.bottom_pullout_g > 0.0 and -p.bottom_window <= theta <= 0.0:
+        bottom = z_mid - p.amplitude_m
+        if p.bottom_max_m > 0.0:
+            bottom = min(bottom, p.bottom_max_m)
+        gamma_ref = bottom_path_angle(p.bottom_pullout_g, z - bottom, V)
     gamma_ref = max(-p.max_path_angle, min(p.max_path_angle, gamma_ref))
     magnitude = p.bank_mid + p.k_gamma * (gamma - gamma_ref) + p.k_gamma_rate * gamma_rate
     return p.turn * max(p.bank_min, min(p.bank_max, magnitude))
+
+
+def bottom_path_angle(pullout_g: float, height_to_go: float, V: float) -> float:
+    """The path angle (rad) that stops the glider's vertical speed exactly ``height_to_go`` m
+    further down (up, when negative) braking at ``pullout_g``; its sine is held inside +-0.99."""
+    v_z = -math.copysign(math.sqrt(2.0 * pullout_g * G * abs(height_to_go)), height_to_go)
+    return math.asin(max(-0.99, min(0.99, v_z / max(V, 1.0))))
 
 
 class PathAngleRate:

@@ -218,15 +218,27 @@ def test_arduplane_follows_the_companions_pitch_setpoint(arduplane_binary, tmp_p
 
 
 def test_the_loiter_law_soars_through_arduplane_for_a_minute(arduplane_binary, run_cli, tmp_path):
-    """The loiter law through real ArduPlane (about 25 s): a minute of its loop without touching 1 m,
+    """The loiter law through real ArduPlane (about 35 s): a minute of its loop without touching 1 m,
     banked past ArduPlane's default 60 deg limit (the scenario raises ROLL_LIMIT_DEG to 85). Over
-    300 s it stays up in 5 of 6 flights (docs/arduplane.md); the first minute in all six."""
+    300 s it stays up and energy-neutral in 3 of 3 flights (docs/arduplane.md).
+
+    The pair is capped at 4x real time: the companion starts after the release, so ArduPlane
+    flies alone for as long as the companion takes to start, in vehicle time at the pair's speed
+    (uncapped, 5-10x: once, under the full suite's load, 13 s alone took the glider from 18 m
+    to 6.7 m before the loop began, and it ditched)."""
     import json
     import re
 
+    import yaml
+
+    from sitl.run.scenario import resolve_path
+
+    scenario = yaml.safe_load(resolve_path("arduplane-json-soar-loiter").read_text())
+    scenario["vehicle"]["speedup"] = 4.0
+    path = tmp_path / "arduplane-json-soar-loiter.yaml"
+    path.write_text(yaml.safe_dump(scenario))
     out = tmp_path / "run"
-    done = run_cli("sitl", "run", "arduplane-json-soar-loiter", "--out", out, "--duration", "60", "--no-figures",
-                   timeout=240)
+    done = run_cli("sitl", "run", path, "--out", out, "--duration", "60", "--no-figures", timeout=240)
     report = json.loads((out / "report.json").read_text())
     assert done.returncode == 0, (done.stdout, done.stderr, report.get("failed"), report["metrics"]["z_range"])
     assert report["metrics"]["ditch_time"] is None and report["metrics"]["z_range"][0] >= 1.0

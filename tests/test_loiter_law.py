@@ -1,4 +1,5 @@
-"""The loiter law (companion/loiter_law.py): its phase, its bank, its energy cap, its presets
+"""The loiter law (companion/loiter_law.py): its phase, its bank, its energy cap, its bottom profile,
+its presets
 (config errors: tests/test_soaring.py)."""
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import pytest
 
 from companion.config import load_config
 from companion.controllers import build_controller
-from companion.loiter_law import LoiterLawParams, PathAngleRate, loiter_bank, loop_phase
+from companion.loiter_law import G, LoiterLawParams, PathAngleRate, bottom_path_angle, loiter_bank, loop_phase
 from companion.soaring import SoaringController
 
 LOOP = LoiterLawParams(amplitude_m=5.0, bottom_heading=0.0, climb_angle=0.3, kz=0.05, max_path_angle=0.5,
@@ -60,6 +61,35 @@ def test_a_glider_low_on_energy_flies_a_flatter_loop():
     # energy 3 + 12^2/2g = 10.3 m; the top at 9 m/s needs z_mid + 4.1 m: the amplitude is 0, the
     # reference is z_mid, 5 m above the glider, and it pulls up harder than on the full loop
     assert slow < fast
+
+
+def test_the_bottom_profile_brakes_the_dive_onto_the_loop_bottom():
+    # the path angle that, braking at a g, stops the vertical speed exactly at the bottom
+    for height_to_go in (0.5, 2.0, 6.0):
+        v_z = 15.0 * math.sin(bottom_path_angle(0.5, height_to_go, 15.0))
+        assert v_z < 0 and v_z ** 2 / (2 * 0.5 * G) == pytest.approx(height_to_go)
+    assert bottom_path_angle(0.5, 0.0, 15.0) == 0.0
+    assert bottom_path_angle(0.5, -1.0, 15.0) == pytest.approx(-bottom_path_angle(0.5, 1.0, 15.0))
+    assert bottom_path_angle(3.0, 50.0, 5.0) == pytest.approx(-math.asin(0.99))  # held inside the sine's range
+
+    wide = dataclasses.replace(LOOP, bank_min=0.0, bank_max=1.5, max_path_angle=1.2)
+    profiled = dataclasses.replace(wide, bottom_pullout_g=0.5, bottom_window=1.0)
+    # z_mid 8, A0 5: the bottom is at 3 m. A level glider 2 m above it, a quarter of a radian
+    # before the lowest point, is asked to dive at the braking profile's path angle (more bank)
+    expected = wide.bank_mid + wide.k_gamma * (0.0 - bottom_path_angle(0.5, 2.0, 14.0))
+    assert expected < wide.bank_max
+    assert loiter_bank(profiled, 8.0, 5.0, 14.0, 0.0, 0.0, -0.25) == pytest.approx(expected)
+    assert loiter_bank(profiled, 8.0, 5.0, 14.0, 0.0, 0.0, -0.25) > loiter_bank(wide, 8.0, 5.0, 14.0, 0.0, 0.0, -0.25)
+    # level on the bottom: bank_mid; below it, less bank (climb back)
+    assert loiter_bank(profiled, 8.0, 3.0, 14.0, 0.0, 0.0, -0.25) == pytest.approx(wide.bank_mid)
+    assert loiter_bank(profiled, 8.0, 2.0, 14.0, 0.0, 0.0, -0.25) < wide.bank_mid
+    # outside the window (before it, and once past the lowest point) the sinusoid flies
+    for psi in (-1.2, 0.3, 2.0):
+        assert loiter_bank(profiled, 8.0, 9.0, 14.0, 0.1, 0.0, psi) == loiter_bank(wide, 8.0, 9.0, 14.0, 0.1, 0.0, psi)
+    # the ceiling: with z_mid 10 the loop's bottom would be at 5 m; bottom_max_m keeps it at 3 m
+    ceiled = dataclasses.replace(profiled, bottom_max_m=3.0)
+    assert loiter_bank(ceiled, 10.0, 3.0, 14.0, 0.0, 0.0, -0.25) == pytest.approx(wide.bank_mid)
+    assert loiter_bank(profiled, 10.0, 3.0, 14.0, 0.0, 0.0, -0.25) < wide.bank_mid
 
 
 def test_the_path_angle_rate_is_a_filtered_derivative():

@@ -44,21 +44,23 @@ def test_in_light_turbulence_the_loiter_outlasts_the_s_cycle(seed):
 
 
 @pytest.mark.parametrize("seed", [4, 14])
-def test_with_realistic_sensors_the_loiter_needs_the_wind_triangle(seed):
+def test_with_realistic_sensors_the_bottom_profile_keeps_the_loop_up(seed):
     """The `robustness-sensors` campaign's flight (its sample ``seed``: sensor seed and start):
-    the bridge's realistic sensors, WIND lagging 5 s with 0.3 m/s of wander. The loiter law on
-    the WIND message ditches within 90 s (11 of that campaign's 20); on the wind triangle
-    (`soar-loiter-real-sensors`) it stays up (20 of 20 sustain 300 s)."""
+    the bridge's realistic sensors, WIND lagging 5 s with 0.3 m/s of wander, the loiter law on
+    the WIND message. Without its bottom profile (`bottom_pullout_g: 0`) the loop ditched within
+    90 s in 11 of that campaign's 20 (these two among them); with it 18 of 20 sustain 300 s."""
     from sitl.campaign.spec import load_campaign
 
     tasks = load_campaign("robustness-sensors").tasks()
+    task = next(t for t in tasks if t.inputs["controller"] == "soar-loiter" and t.inputs["sensors"] == "realistic"
+                and t.inputs["seed"] == seed)
 
-    def flight(preset: str):
-        task = next(t for t in tasks if t.inputs["controller"] == preset and t.inputs["sensors"] == "realistic"
-                    and t.inputs["seed"] == seed)
-        scenario, _ = build_scenario(task.base, task.overrides, task.offsets, task.name, task.source)
+    def flight(**loiter):
+        overrides = dict(task.overrides, **{f"companion.config.soar.loiter.{k}": v for k, v in loiter.items()})
+        scenario, _ = build_scenario(task.base, overrides, task.offsets, task.name, task.source)
         return fly_scenario(scenario, duration_s=90.0)
 
-    message, triangle = flight("soar-loiter"), flight("soar-loiter-real-sensors")
-    assert message.ditch_time is not None and message.ditch_time < 90.0
-    assert triangle.ditch_time is None
+    sinusoid, profiled = flight(bottom_pullout_g=0.0), flight()
+    assert profiled.controller.loiter.bottom_pullout_g > 0.0 == sinusoid.controller.loiter.bottom_pullout_g
+    assert sinusoid.ditch_time is not None and sinusoid.ditch_time < 90.0
+    assert profiled.ditch_time is None

@@ -149,6 +149,8 @@ def test_without_a_located_shear_the_configured_zc_is_flown():
     ("soar", {"soar": {"form": "loiter"}}, "soar.loiter.amplitude_m"),  # every loop number is required
     ("soar-loiter", {"soar": {"form": "figure-eight"}}, "soar.form"),
     ("soar-loiter", {"soar": {"loiter": {"turn": 2}}}, "soar.loiter.turn"),
+    ("soar-loiter", {"soar": {"loiter": {"bottom_pullout_g": -0.5}}}, "soar.loiter.bottom_pullout_g"),
+    ("soar-loiter", {"soar": {"loiter": {"bottom_window": 4.0}}}, "soar.loiter.bottom_window"),
     ("soar-loiter", {"soar": {"loiter": {"bank_min": 1.2, "bank_max": 1.0}}}, "soar.loiter.bank_min"),
     ("soar-loiter", {"soar": {"adaptation": {"enabled": True, "parameters": ["psi_t"], "amplitude": [0.1],
                                              "gain": [0.1], "lower": [0.0], "upper": [4.0], "max_step": [0.1]}}},

@@ -30,6 +30,15 @@ soar:
     bank_max: 1.436          # rad (82 deg)
     top_airspeed: 9.216      # m/s: a loop the energy cannot top at this speed is flattened
     turn: 1
+    # The dive's last 1.6 rad (92 deg) of loop phase fly a path angle that brakes onto the
+    # loop's bottom at 0.5 g, the bottom never above 3.3 m (companion/loiter_law.py). Added by
+    # hand with the rest of the loop unchanged; the three numbers were picked on the 40
+    # light-turbulence seeds 0-39 of the offline `default` flight (0.3-0.7 g, 0.8-3.0 rad, a
+    # bottom at 3.3 m, at zc - A0, or the lower of the two). README "Real air and real
+    # sensors" has what it does on 200 seeds and over MAVLink.
+    bottom_pullout_g: 0.5
+    bottom_window: 1.6
+    bottom_max_m: 3.3
   # The heading reference: the WIND vector averaged over 36 s. Near the sea the mean wind is
   # weak and turbulence swings each frame's direction; with the 0 s of `soar` the loop's
   # phase swings with it (light turbulence, 20 seeds, `python -m sitl campaign

@@ -23,5 +23,6 @@ timeouts: {startup_s: 30.0, stall_s: 10.0, stop_s: 5.0}
 criteria:
   not_ditched: true
   min_altitude_m: 1.0
-expect: fail           # measured: ditched after 130.5 s and 131.5 s (seeds 2 and 3: 237.8 s, 149.4 s; docs/arduplane.md)
+expect: fail           # measured: up 300 s, but below 1 m once and -0.021 m/s (before the bottom
+                       # profile it ditched after 130.5 s; docs/arduplane.md)
 turbulence: {intensity: light, seed: 1}

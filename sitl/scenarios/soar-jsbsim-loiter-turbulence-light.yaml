@@ -19,5 +19,6 @@ criteria:
   min_energy_slope_mps: -0.005   # least-squares slope of e over the last 200 s
   energy_slope_window_s: 200.0
   max_missed_frames: 0
-expect: fail           # measured: ditches (README, 'Real air and real sensors')
+expect: pass           # measured: z 2.2..19.8 m, energy slope +0.006 m/s (seed 1 only: 11 of 20
+                       # seeds sustain over MAVLink; before the bottom profile this one ditched; README)
 turbulence: {intensity: light, seed: 1}
