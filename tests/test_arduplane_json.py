@@ -220,7 +220,7 @@ def test_arduplane_follows_the_companions_pitch_setpoint(arduplane_binary, tmp_p
 def test_the_loiter_law_soars_through_arduplane_for_a_minute(arduplane_binary, run_cli, tmp_path):
     """The loiter law through real ArduPlane (about 35 s): a minute of its loop without touching 1 m,
     banked past ArduPlane's default 60 deg limit (the scenario raises ROLL_LIMIT_DEG to 85). Over
-    300 s it stays up and energy-neutral in 3 of 3 flights (docs/arduplane.md).
+    300 s it stays up and energy-neutral in 4 of 4 flights (docs/arduplane.md).
 
     The pair is capped at 4x real time: the companion starts after the release, so ArduPlane
     flies alone for as long as the companion takes to start, in vehicle time at the pair's speed

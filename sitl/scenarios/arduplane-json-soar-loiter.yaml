@@ -27,4 +27,4 @@ timeouts: {startup_s: 30.0, stall_s: 10.0, stop_s: 5.0}
 criteria:
   not_ditched: true
   min_altitude_m: 1.0
-expect: pass           # measured: aloft 300 s and energy-neutral in 3 of 3 flights (docs/arduplane.md)
+expect: pass           # measured: aloft 300 s and energy-neutral in 4 of 4 flights (docs/arduplane.md)
