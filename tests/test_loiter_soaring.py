@@ -61,6 +61,7 @@ def test_with_realistic_sensors_the_bottom_profile_keeps_the_loop_up(seed):
         return fly_scenario(scenario, duration_s=90.0)
 
     sinusoid, profiled = flight(bottom_pullout_g=0.0), flight()
-    assert profiled.controller.loiter.bottom_pullout_g > 0.0 == sinusoid.controller.loiter.bottom_pullout_g
+    assert sinusoid.controller.loiter.bottom_pullout_g == 0.0
+    assert profiled.controller.loiter.bottom_pullout_g > 0.0
     assert sinusoid.ditch_time is not None and sinusoid.ditch_time < 90.0
     assert profiled.ditch_time is None

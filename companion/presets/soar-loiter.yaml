@@ -32,10 +32,10 @@ soar:
     turn: 1
     # The dive's last 1.6 rad (92 deg) of loop phase fly a path angle that brakes onto the
     # loop's bottom at 0.5 g, the bottom never above 3.3 m (companion/loiter_law.py). Added by
-    # hand with the rest of the loop unchanged; the three numbers were picked on the 40
-    # light-turbulence seeds 0-39 of the offline `default` flight (0.3-0.7 g, 0.8-3.0 rad, a
-    # bottom at 3.3 m, at zc - A0, or the lower of the two). README "Real air and real
-    # sensors" has what it does on 200 seeds and over MAVLink.
+    # hand with the rest of the loop unchanged; the three numbers were picked on 40
+    # light-turbulence flights of the offline `default` flight, turbulence seeds 1-40
+    # (0.3-0.7 g, 0.8-3.0 rad, a bottom at 3.3 m, at zc - A0, or the lower of the two).
+    # Measured on 200 other seeds: `python -m sitl campaign loiter-bottom-profile` (README).
     bottom_pullout_g: 0.5
     bottom_window: 1.6
     bottom_max_m: 3.3

@@ -3,10 +3,11 @@
 The loiter law (``companion.loiter_law``) turns the same way all the time, so its flight
 splits naturally into turns: a turn ends each time the unwrapped heading has gone a full
 2 pi further from where the flight started. ``turns`` summarises each (its lowest height
-and the specific energy e = z + V^2/2g at its start and end); ``energy_map`` pools many turns by their bottom height. That map is what the loop's
-energy balance rests on: a turn that bottoms in the shear layer gains energy, one that stays
-above it loses energy to drag. (The altitude-minimum cycles of ``companion.cycles`` cannot
-show this: their lowest point is always one of the two minima they run between.)
+and the specific energy e = z + V^2/2g at its start and end); ``energy_map`` pools many
+turns by their bottom height. That map is what the loop's energy balance rests on: a turn
+that bottoms in the shear layer gains energy, one that stays above it loses energy to drag.
+(The altitude-minimum cycles of ``companion.cycles`` cannot show this: their lowest point
+is always one of the two minima they run between.)
 ``window_slopes`` is the other half of the balance: the energy slope a run report judges
 (``sitl.run.report.energy_slope``, over the last 200 s), taken over every 200 s window of a
 long flight, so its spread shows how often a loop that is energy-neutral on average fails
