@@ -45,8 +45,15 @@ def test_ditch_is_seen_in_the_tlog(tmp_path):
     truth = synthetic_tlog(path, duration_s=3.0, z0=1.0, home_height=0.5)
     assert truth["z"].min() <= 0.0
     m = flight_metrics(read_tlog(path))
-    first = truth["t"][np.nonzero(truth["z"] <= 0)[0][0]]
+    below = np.nonzero(truth["z"] <= 0)[0][0]
+    first = truth["t"][below]
     assert m["ditch_time"] == pytest.approx(first, abs=1e-3) and m["aloft_s"] == m["ditch_time"]
+    # what the log holds after the ditch is not flown: the ranges and energies stop there
+    assert truth["z"].min() < truth["z"][below] - 0.05
+    assert m["z_range"][0] == pytest.approx(truth["z"][below], abs=2e-3)
+    e = truth["z"] + truth["V"] ** 2 / (2 * 9.8)
+    assert m["e_end"] == pytest.approx(e[below], abs=2e-3)
+    assert m["flown_s"] == pytest.approx(truth["t"][-1] - truth["t"][0], abs=1e-3)  # still the log's span
 
 
 def test_summary_lines_parse():

@@ -9,7 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from sitl.soar.turns import Turn, alternation, energy_map, map_text, turns, window_slopes
+from sitl.soar.turns import (Turn, alternation, energy_map, energy_regulation, map_text, slope_floor, turns,
+                             window_slopes)
 
 
 def _loop(n_turns: float, direction: float = 1.0, samples_per_turn: int = 100):
@@ -41,7 +42,7 @@ def test_a_heading_that_never_turns_has_no_turns():
 
 
 def _turn(bottom: float, de: float) -> Turn:
-    return Turn(t_start=0.0, t_end=6.0, z_bottom=bottom, e_start=25.0, e_end=25.0 + de)
+    return Turn(t_start=0.0, t_end=6.0, z_bottom=bottom, e_start=25.0, e_end=25.0 + de, e_mean=25.0 + de / 2)
 
 
 def test_the_energy_map_pools_turns_by_their_bottom():
@@ -74,6 +75,44 @@ def test_window_slopes_fit_every_window_flown_and_none_past_the_ditch():
         window_slopes(t, e, step_s=0.0)
 
 
+def _levels(levels, period_s: float = 6.0) -> list[Turn]:
+    """Turns of 6 s whose mean energies are ``levels`` in order."""
+    return [Turn(t_start=k * period_s, t_end=(k + 1) * period_s, z_bottom=3.0, e_start=a, e_end=a, e_mean=a)
+            for k, a in enumerate(levels)]
+
+
+def test_energy_regulation_tells_deadbeat_from_a_random_walk_and_an_alternation():
+    rng = np.random.default_rng(5)
+    deadbeat = energy_regulation([_levels(27.0 + 3.0 * rng.standard_normal(2000))])
+    assert deadbeat.restoring == pytest.approx(-1.0, abs=0.05)  # each level is a fresh draw
+    assert deadbeat.innovation_sd == pytest.approx(3.0, rel=0.05)
+    assert deadbeat.period_s == pytest.approx(6.0)
+    walk = energy_regulation([_levels(27.0 + np.cumsum(rng.standard_normal(2000)))])
+    assert abs(walk.restoring) < 0.05 and walk.innovation_sd == pytest.approx(1.0, rel=0.05)
+    two_flights = [_levels([23.0, 32.0] * 20), _levels([20.0, 29.0] * 20)]  # each about its own mean
+    alternating = energy_regulation(two_flights)
+    assert alternating.restoring == pytest.approx(-2.0) and alternating.innovation_sd == pytest.approx(0.0, abs=1e-9)
+    assert energy_regulation([_levels([25.0, 25.0, 25.0])]) is None  # no change of level to fit
+    assert energy_regulation([_levels([25.0, 26.0])]) is None  # one change
+
+
+def test_the_slope_floor_is_the_spread_of_window_slopes_over_independent_turn_levels():
+    """The formula against the criterion's own fit (energy_slope at 50 Hz) over 2,000 windows
+    of 200 s whose turns of 6 s each hold an independent level of sd 4 m."""
+    rng = np.random.default_rng(8)
+    per_turn = 300  # 6 s at 50 Hz
+    t = np.arange(34 * per_turn) * 0.02
+    measured = []
+    for _ in range(2000):
+        e = np.repeat(27.0 + 4.0 * rng.standard_normal(34), per_turn)
+        measured.append(window_slopes(t, e, window_s=200.0, step_s=100.0, start_s=t[-1] - 200.0)[0])
+    assert np.std(measured) == pytest.approx(slope_floor(4.0, 6.0, 200.0), rel=0.08)
+    assert slope_floor(4.0, 6.0, 400.0) < slope_floor(4.0, 6.0, 200.0) / 2.5  # ~ window^-1.5
+    assert slope_floor(0.0, 6.0) == 0.0 and slope_floor(1.0, 150.0) == math.inf
+    with pytest.raises(ValueError, match="period_s"):
+        slope_floor(1.0, 0.0)
+
+
 def test_soar_turns_maps_the_loiter_laws_turns_offline(tmp_path):
     """60 s of the loiter law in smooth air: turns that bottom in the shear layer (2-3 m) gain
     energy and those that stay above it (>= 6 m) lose it; the figure is drawn."""
@@ -85,6 +124,7 @@ def test_soar_turns_maps_the_loiter_laws_turns_offline(tmp_path):
     assert lines[0].startswith("seed 1: aloft 60.0 s")
     rows = {ln.split()[0]: float(ln.split()[3]) for ln in lines[2:] if ln[:1].isdigit()}
     assert rows["2-3"] > 0 > rows["6-8"], proc.stdout
+    assert "turn-to-turn energy" in proc.stdout and "would still see window slopes" in proc.stdout
     assert figure.stat().st_size > 10_000
 
 

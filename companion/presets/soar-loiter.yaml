@@ -42,16 +42,16 @@ soar:
   # The heading reference: the WIND vector averaged over 36 s. Near the sea the mean wind is
   # weak and turbulence swings each frame's direction; with the 0 s of `soar` the loop's
   # phase swings with it (light turbulence, 20 seeds, `python -m sitl campaign
-  # loiter-sensitivity`: 0/20 sustained and 90 s aloft with 0 s, 4/20 and 205 s with 10 s,
-  # 8/20 and 238 s with this).
+  # loiter-sensitivity`, with the bottom profile: 2/20 sustained and 129 s aloft with 0 s,
+  # 7/20 and 263 s with 10 s, 10/20 and 274 s with this; before it 0/20, 4/20 and 8/20).
   wind: {direction_tau_s: 36.5}
   shear:
     offset_m: 2.926          # mid height = located layer + this
     zc_min: 7.5
     zc_max: 14.0
     # A bin needs 50 samples before it counts: in turbulence a bin visited a few times at the
-    # loop's top shows a steeper gradient than the layer (with 3: 1/20 sustained, 117 s
-    # aloft; same campaign)
+    # loop's top shows a steeper gradient than the layer (with 3: 8/20 sustained, 263 s
+    # aloft, with the bottom profile; 1/20 and 117 s before it; same campaign)
     min_samples: 50
 envelope:
   bank_limit_deg: 85.0       # the loop banks up to 82 deg; the product default 60 would cap it

@@ -1,9 +1,10 @@
 # How sensitive the loiter law's share in light turbulence is to its own numbers: the
-# `soar-loiter` preset, each of five of its loop's numbers moved by -20 % and +20 % alone
-# (values written out: 0.8 and 1.2 times the preset's), and the preset's two structural
-# choices undone: the heading reference's wind not averaged (0 s, as `soar`) or over 10 s
-# instead of 36.5 s, and 3 samples per locator bin instead of 50. JSBSim, logistic W0 7.8,
-# MIL-F-8785C light turbulence, 300 s, the `robustness` campaign's 20 samples. Offline.
+# `soar-loiter` preset, each of five of its loop's numbers and the three of its bottom profile
+# moved by -20 % and +20 % alone (values written out: 0.8 and 1.2 times the preset's), and
+# the preset's two structural choices undone: the heading reference's wind not averaged
+# (0 s, as `soar`) or over 10 s instead of 36.5 s, and 3 samples per locator bin instead of
+# 50. JSBSim, logistic W0 7.8, MIL-F-8785C light turbulence, 300 s, the `robustness`
+# campaign's 20 samples. Offline.
 #   python -m sitl campaign loiter-sensitivity --out out/campaign/loiter-sensitivity
 description: the loiter law in light turbulence with its numbers moved one at a time, 20 seeds
 base: default
@@ -24,6 +25,12 @@ axes:
       - {label: kz +20%, set: {companion.config.soar.loiter.kz: 0.0509}}
       - {label: max_path_angle -20%, set: {companion.config.soar.loiter.max_path_angle: 0.513}}
       - {label: max_path_angle +20%, set: {companion.config.soar.loiter.max_path_angle: 0.769}}
+      - {label: bottom_pullout_g -20%, set: {companion.config.soar.loiter.bottom_pullout_g: 0.4}}
+      - {label: bottom_pullout_g +20%, set: {companion.config.soar.loiter.bottom_pullout_g: 0.6}}
+      - {label: bottom_window -20%, set: {companion.config.soar.loiter.bottom_window: 1.28}}
+      - {label: bottom_window +20%, set: {companion.config.soar.loiter.bottom_window: 1.92}}
+      - {label: bottom_max_m -20%, set: {companion.config.soar.loiter.bottom_max_m: 2.64}}
+      - {label: bottom_max_m +20%, set: {companion.config.soar.loiter.bottom_max_m: 3.96}}
       - {label: heading wind averaged 0 s, set: {companion.config.soar.wind.direction_tau_s: 0.0}}
       - {label: heading wind averaged 10 s, set: {companion.config.soar.wind.direction_tau_s: 10.0}}
       - {label: locator bins of 3 samples, set: {companion.config.soar.shear.min_samples: 3}}

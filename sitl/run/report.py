@@ -76,7 +76,10 @@ def flight_metrics(log: FlightLog, ditch_time: float | None = None,
     flight asked for (default: the span of the log), ``flown_s`` the span of the log.
     ``energy_slope_mps`` is the least-squares slope of e(t) over the last
     ``energy_slope_window_s`` seconds flown (up to the ditch time); the key of that name
-    in the result is the span actually fitted (shorter when the flight was).
+    in the result is the span actually fitted (shorter when the flight was). The energies,
+    ranges and load factor are those flown up to the ditch too: an autopilot goes on
+    logging after the glider met the sea (ArduPlane's height estimate then swings tens of
+    metres above and below it).
     """
     from sitl.paper.metrics import flight_metrics as paper_metrics
 
@@ -94,8 +97,11 @@ def flight_metrics(log: FlightLog, ditch_time: float | None = None,
     phi = np.interp(t, att.t, att["roll"])
     finite = np.isfinite(n)
     n_on_t = np.interp(t, tn[finite], n[finite]) if finite.sum() >= 2 else np.full(len(t), np.nan)
-    m = paper_metrics(t, states, phi, ditch_time, duration_s if duration_s is not None else flown,
-                      load_factor=n_on_t)
+    flown_part = t <= ditch_time + 1e-9 if ditch_time is not None else np.ones(len(t), dtype=bool)
+    if flown_part.sum() < 2:  # a ditch within the log's first sample: nothing to cut it to
+        flown_part[:] = True
+    m = paper_metrics(t[flown_part], states[:, flown_part], phi[flown_part], ditch_time,
+                      duration_s if duration_s is not None else flown, load_factor=n_on_t[flown_part])
     m = {k: ([_f(x) for x in v] if isinstance(v, list) else _f(v) if isinstance(v, float) else v)
          for k, v in m.items()}
     m.update(flown_s=_f(flown), n_source=n_source, flight_wall_s=_f(att.wall[-1] - att.wall[0]))

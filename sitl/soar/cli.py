@@ -12,12 +12,15 @@ function every campaign row comes from. ``soar turns SCENARIO --seeds N`` flies 
 with turbulence seeds 1..N (one flight in smooth air) and pools the loop's full turns by
 their bottom height (``sitl.soar.turns``): how much energy a turn gains or loses against
 how low it went, and the energy slope of each window of the scenario's energy_slope_window_s
-(200 s) flown, every half window: its spread over long flights. Exit 2 on a bad scenario.
+(200 s) flown, every half window: its spread over long flights; then how the turns regulate
+their energy level from one turn to the next, and the spread of those slopes that would be
+left if the loop restored its level every turn. Exit 2 on a bad scenario.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 
 #: The optimal baseline's least winds (``python -m sitl optimal --min-wind PROFILE --pattern travel``).
 OPTIMAL_LEAST_WIND = {"logistic": ("W0", 2.78), "log": ("V_ref", 7.56)}
@@ -109,7 +112,8 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     from sitl.campaign.spec import build_scenario
     from sitl.run.scenario import resolve_path
     from sitl.soar.offline import fly_scenario
-    from sitl.soar.turns import alternation, energy_map, map_text, turns, turns_figure, window_slopes
+    from sitl.soar.turns import (alternation, energy_map, energy_regulation, map_text, slope_floor, turns,
+                                 turns_figure, window_slopes)
 
     if args.seeds < 1:
         raise ConfigError("--seeds", f"must be at least 1, got {args.seeds}")
@@ -119,7 +123,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     if args.duration is not None:
         scenario = scenario.with_duration(args.duration)
         base["duration_s"] = scenario.duration_s
-    pooled, slopes, first = [], [], None
+    pooled, slopes, first, flights = [], [], None, []
     window = float(scenario.criteria.get("energy_slope_window_s", 200.0))
     least = scenario.criteria.get("min_energy_slope_mps")
     for seed in range(1, args.seeds + 1):
@@ -128,6 +132,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         flight = fly_scenario(flown)
         flight_turns = turns(flight.column("t"), flight.column("z"), flight.column("V"), flight.column("psi"))
         pooled += flight_turns
+        flights.append(flight_turns)
         first = flight_turns if first is None else first
         slopes += window_slopes(flight.column("t"), total_energy(flight.column("V"), flight.column("z")), window,
                                 window / 2.0, t_end=flight.aloft_s, start_s=window / 2.0)
@@ -144,5 +149,16 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
                 f"{window / 2:g} s): mean {np.mean(slopes):+.4f} m/s, sd {np.std(slopes):.4f}")
         if least is not None:
             line += f", {100 * np.mean(np.array(slopes) >= least):.0f} % at or above the criterion {least:g}"
+        print(line)
+    regulation = energy_regulation(flights)
+    if regulation is not None:
+        print(f"turn-to-turn energy, a turn's mean m ({regulation.turns} changes, turns of "
+              f"{regulation.period_s:.1f} s): m_next - m = {regulation.restoring:+.2f} (m - mean) + innovation of sd "
+              f"{regulation.innovation_sd:.2f} m (-1: restored every turn)")
+        floor = slope_floor(regulation.innovation_sd, regulation.period_s, window)
+        line = f"a loop that restored its energy every turn would still see window slopes of sd {floor:.4f} m/s"
+        if least is not None and math.isfinite(floor):
+            share = 0.5 * (1.0 + math.erf(-least / (floor * math.sqrt(2.0)))) if floor > 0 else float(least <= 0)
+            line += f": {100 * share:.0f} % of windows at or above {least:g} for a loop neutral on average"
         print(line)
     return 0

@@ -11,7 +11,11 @@ is always one of the two minima they run between.)
 ``window_slopes`` is the other half of the balance: the energy slope a run report judges
 (``sitl.run.report.energy_slope``, over the last 200 s), taken over every 200 s window of a
 long flight, so its spread shows how often a loop that is energy-neutral on average fails
-that criterion by chance.
+that criterion by chance. ``energy_regulation`` says where that spread comes from: how
+strongly a turn undoes the energy its predecessors left it with, and how much energy each
+turn adds that no regulation of the level could have foreseen (its innovation);
+``slope_floor`` is the window slope's spread that innovation alone leaves, for a loop that
+restored its energy level (a turn's mean energy) completely every turn.
 
 Pure: arrays in, dataclasses out. ``python -m sitl soar turns`` flies the flights and prints
 the map.
@@ -34,13 +38,15 @@ DEFAULT_BINS = (0.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, math.inf)
 
 @dataclass(frozen=True)
 class Turn:
-    """One full turn of the heading: times (s), its lowest height (m), energies (m)."""
+    """One full turn of the heading: times (s), its lowest height (m), energies (m): at its start
+    and end, and its mean over the turn (what a least-squares slope over many turns sees)."""
 
     t_start: float
     t_end: float
     z_bottom: float
     e_start: float
     e_end: float
+    e_mean: float
 
     @property
     def delta_e(self) -> float:
@@ -83,7 +89,7 @@ def turns(t: np.ndarray, z: np.ndarray, V: np.ndarray, psi: np.ndarray, g: float
         # to the next turn's first sample, so that the turns' energy changes add up
         first, last = rows[0], min(rows[-1] + 1, len(t) - 1)
         out.append(Turn(t_start=float(t[first]), t_end=float(t[last]), z_bottom=float(z[first:last + 1].min()),
-                        e_start=float(e[first]), e_end=float(e[last])))
+                        e_start=float(e[first]), e_end=float(e[last]), e_mean=float(e[rows].mean())))
     return out
 
 
@@ -111,6 +117,60 @@ def alternation(sequence: Sequence[Turn]) -> float:
     if len(gains) < 3 or np.std(gains[:-1]) == 0 or np.std(gains[1:]) == 0:
         return math.nan
     return float(np.corrcoef(gains[:-1], gains[1:])[0, 1])
+
+
+@dataclass(frozen=True)
+class EnergyRegulation:
+    """How a loop's turns regulate their energy level, the turn's mean energy m:
+    m_next - m = restoring (m - mean) + innovation.
+
+    ``restoring`` is -1 for a loop that puts every turn back on its mean level whatever the
+    last one was (deadbeat), 0 for one that does not respond to its level at all (a random
+    walk), below -1 for one that overshoots (towards the alternation, -2). ``innovation_sd``
+    (m) is the spread of what is left: the change of level from one turn to the next that the
+    level does not explain. ``period_s`` is the mean duration of a turn."""
+
+    turns: int
+    restoring: float
+    innovation_sd: float
+    period_s: float
+
+
+def energy_regulation(flights: Sequence[Sequence[Turn]]) -> EnergyRegulation | None:
+    """The least-squares fit of each turn's change of level to the next on its level, about each
+    flight's own mean (flights pooled, in any number; each flight's turns in order); None with
+    fewer than three changes in all."""
+    start, gain, spans = [], [], []
+    for sequence in flights:
+        if len(sequence) < 2:
+            continue
+        level = np.array([tr.e_mean for tr in sequence])
+        start += list(level[:-1] - level.mean())
+        gain += list(np.diff(level))
+        spans += [tr.t_end - tr.t_start for tr in sequence]
+    if len(start) < 3 or not np.any(start):
+        return None
+    x, y = np.array(start), np.array(gain)
+    design = np.column_stack([x, np.ones_like(x)])
+    coefficients, *_ = np.linalg.lstsq(design, y, rcond=None)
+    residual = y - design @ coefficients
+    return EnergyRegulation(turns=len(x), restoring=float(coefficients[0]), innovation_sd=float(residual.std()),
+                            period_s=float(np.mean(spans)))
+
+
+def slope_floor(innovation_sd: float, period_s: float, window_s: float = 200.0) -> float:
+    """The spread (m/s) of a window's least-squares energy slope for a loop whose energy level
+    is an independent draw of sd ``innovation_sd`` each turn of ``period_s``: the best a loop can
+    do that restores its level every turn but cannot stop a turn's own gain from scattering.
+    (The slope of n independent levels spread evenly over the window T has the sd
+    sigma sqrt(12 / (n (n^2 - 1))) n / T, about sigma sqrt(12 / n) / T.)"""
+    if not (innovation_sd >= 0 and period_s > 0 and window_s > 0):
+        raise ValueError(f"slope floor needs innovation_sd >= 0, period_s > 0 and window_s > 0, got "
+                         f"{innovation_sd}, {period_s}, {window_s}")
+    n = window_s / period_s
+    if n < 2:
+        return math.inf
+    return innovation_sd * math.sqrt(12.0 / (n * (n * n - 1.0))) * n / window_s
 
 
 def window_slopes(t: np.ndarray, e: np.ndarray, window_s: float = 200.0, step_s: float = 100.0,
