@@ -86,7 +86,7 @@ def test_energy_regulation_tells_deadbeat_from_a_random_walk_and_an_alternation(
     deadbeat = energy_regulation([_levels(27.0 + 3.0 * rng.standard_normal(2000))])
     assert deadbeat.restoring == pytest.approx(-1.0, abs=0.05)  # each level is a fresh draw
     assert deadbeat.innovation_sd == pytest.approx(3.0, rel=0.05)
-    assert deadbeat.period_s == pytest.approx(6.0)
+    assert deadbeat.period_s == pytest.approx(6.0) and deadbeat.changes == 1999
     walk = energy_regulation([_levels(27.0 + np.cumsum(rng.standard_normal(2000)))])
     assert abs(walk.restoring) < 0.05 and walk.innovation_sd == pytest.approx(1.0, rel=0.05)
     two_flights = [_levels([23.0, 32.0] * 20), _levels([20.0, 29.0] * 20)]  # each about its own mean

@@ -152,7 +152,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         print(line)
     regulation = energy_regulation(flights)
     if regulation is not None:
-        print(f"turn-to-turn energy, a turn's mean m ({regulation.turns} changes, turns of "
+        print(f"turn-to-turn energy, a turn's mean m ({regulation.changes} changes, turns of "
               f"{regulation.period_s:.1f} s): m_next - m = {regulation.restoring:+.2f} (m - mean) + innovation of sd "
               f"{regulation.innovation_sd:.2f} m (-1: restored every turn)")
         floor = slope_floor(regulation.innovation_sd, regulation.period_s, window)

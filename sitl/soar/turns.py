@@ -128,9 +128,10 @@ class EnergyRegulation:
     last one was (deadbeat), 0 for one that does not respond to its level at all (a random
     walk), below -1 for one that overshoots (towards the alternation, -2). ``innovation_sd``
     (m) is the spread of what is left: the change of level from one turn to the next that the
-    level does not explain. ``period_s`` is the mean duration of a turn."""
+    level does not explain. ``changes`` is how many turn-to-turn changes were fitted,
+    ``period_s`` the mean duration of a turn."""
 
-    turns: int
+    changes: int
     restoring: float
     innovation_sd: float
     period_s: float
@@ -154,7 +155,7 @@ def energy_regulation(flights: Sequence[Sequence[Turn]]) -> EnergyRegulation | N
     design = np.column_stack([x, np.ones_like(x)])
     coefficients, *_ = np.linalg.lstsq(design, y, rcond=None)
     residual = y - design @ coefficients
-    return EnergyRegulation(turns=len(x), restoring=float(coefficients[0]), innovation_sd=float(residual.std()),
+    return EnergyRegulation(changes=len(x), restoring=float(coefficients[0]), innovation_sd=float(residual.std()),
                             period_s=float(np.mean(spans)))
 
 
