@@ -9,8 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from sitl.soar.turns import (Turn, alternation, energy_map, energy_regulation, map_text, slope_floor, turns,
-                             window_slopes)
+from sitl.soar.turns import (Turn, alternation, energy_map, energy_regulation, map_text, share_at_or_above,
+                             slope_floor, turns, window_slopes)
 
 
 def _loop(n_turns: float, direction: float = 1.0, samples_per_turn: int = 100):
@@ -111,6 +111,9 @@ def test_the_slope_floor_is_the_spread_of_window_slopes_over_independent_turn_le
     assert slope_floor(0.0, 6.0) == 0.0 and slope_floor(1.0, 150.0) == math.inf
     with pytest.raises(ValueError, match="period_s"):
         slope_floor(1.0, 0.0)
+    assert share_at_or_above(-0.005, np.std(measured)) == pytest.approx(np.mean(np.array(measured) >= -0.005),
+                                                                         abs=0.03)
+    assert share_at_or_above(-0.005, 0.0) == 1.0 and share_at_or_above(0.0, 0.01) == pytest.approx(0.5)
 
 
 def test_soar_turns_maps_the_loiter_laws_turns_offline(tmp_path):

@@ -20,7 +20,6 @@ left if the loop restored its level every turn. Exit 2 on a bad scenario.
 from __future__ import annotations
 
 import argparse
-import math
 
 #: The optimal baseline's least winds (``python -m sitl optimal --min-wind PROFILE --pattern travel``).
 OPTIMAL_LEAST_WIND = {"logistic": ("W0", 2.78), "log": ("V_ref", 7.56)}
@@ -112,8 +111,8 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     from sitl.campaign.spec import build_scenario
     from sitl.run.scenario import resolve_path
     from sitl.soar.offline import fly_scenario
-    from sitl.soar.turns import (alternation, energy_map, energy_regulation, map_text, slope_floor, turns,
-                                 turns_figure, window_slopes)
+    from sitl.soar.turns import (alternation, energy_map, energy_regulation, map_text, share_at_or_above,
+                                 slope_floor, turns, turns_figure, window_slopes)
 
     if args.seeds < 1:
         raise ConfigError("--seeds", f"must be at least 1, got {args.seeds}")
@@ -157,8 +156,8 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
               f"{regulation.innovation_sd:.2f} m (-1: restored every turn)")
         floor = slope_floor(regulation.innovation_sd, regulation.period_s, window)
         line = f"a loop that restored its energy every turn would still see window slopes of sd {floor:.4f} m/s"
-        if least is not None and math.isfinite(floor):
-            share = 0.5 * (1.0 + math.erf(-least / (floor * math.sqrt(2.0)))) if floor > 0 else float(least <= 0)
-            line += f": {100 * share:.0f} % of windows at or above {least:g} for a loop neutral on average"
+        if least is not None:
+            line += (f": {100 * share_at_or_above(least, floor):.0f} % of windows at or above {least:g} "
+                     "for a loop neutral on average")
         print(line)
     return 0

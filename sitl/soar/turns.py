@@ -15,7 +15,8 @@ that criterion by chance. ``energy_regulation`` says where that spread comes fro
 strongly a turn undoes the energy its predecessors left it with, and how much energy each
 turn adds that no regulation of the level could have foreseen (its innovation);
 ``slope_floor`` is the window slope's spread that innovation alone leaves, for a loop that
-restored its energy level (a turn's mean energy) completely every turn.
+restored its energy level (a turn's mean energy) completely every turn, and
+``share_at_or_above`` the share of windows such a spread leaves at the criterion.
 
 Pure: arrays in, dataclasses out. ``python -m sitl soar turns`` flies the flights and prints
 the map.
@@ -172,6 +173,14 @@ def slope_floor(innovation_sd: float, period_s: float, window_s: float = 200.0) 
     if n < 2:
         return math.inf
     return innovation_sd * math.sqrt(12.0 / (n * (n * n - 1.0))) * n / window_s
+
+
+def share_at_or_above(least: float, sd: float) -> float:
+    """The share of a loop's window slopes at or above ``least`` (m/s) when they spread normally
+    with ``sd`` about zero (a loop energy-neutral on average)."""
+    if sd == 0:
+        return float(least <= 0)
+    return 0.5 * (1.0 + math.erf(-least / (sd * math.sqrt(2.0)))) if math.isfinite(sd) else 0.5
 
 
 def window_slopes(t: np.ndarray, e: np.ndarray, window_s: float = 200.0, step_s: float = 100.0,
