@@ -128,6 +128,12 @@ def test_soar_turns_maps_the_loiter_laws_turns_offline(tmp_path):
     rows = {ln.split()[0]: float(ln.split()[3]) for ln in lines[2:] if ln[:1].isdigit()}
     assert rows["2-3"] > 0 > rows["6-8"], proc.stdout
     assert "turn-to-turn energy" in proc.stdout and "would still see window slopes" in proc.stdout
+    budget = next(ln for ln in lines if ln.startswith("energy budget per turn"))
+    shear = float(budget.split("mean shear's work ")[1].split(",")[0])
+    rest = float(budget.split("(drag, vertical air) ")[1].split(",")[0])
+    assert shear > 5.0 and rest < -5.0, budget  # the shear pays for the drag; smooth air has no gust work
+    assert "gusts' work +0.00, 0.00" in budget or "gusts' work -0.00, 0.00" in budget, budget
+    assert "with the gusts' work in the fit" not in proc.stdout
     assert figure.stat().st_size > 10_000
 
 

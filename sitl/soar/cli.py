@@ -13,13 +13,15 @@ with turbulence seeds 1..N (one flight in smooth air) and pools the loop's full 
 their bottom height (``sitl.soar.turns``): how much energy a turn gains or loses against
 how low it went, and the energy slope of each window of the scenario's energy_slope_window_s
 (200 s) flown, every half window: its spread over long flights; then how the turns regulate
-their energy level from one turn to the next, and the spread of those slopes that would be
-left if the loop restored its level every turn. Exit 2 on a bad scenario.
+their energy level from one turn to the next, the spread of those slopes that would be
+left if the loop restored its level every turn, and each turn's energy budget: the work of
+the mean shear, of the gusts, and the rest (``sitl.soar.budget``). Exit 2 on a bad scenario.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 
 #: The optimal baseline's least winds (``python -m sitl optimal --min-wind PROFILE --pattern travel``).
 OPTIMAL_LEAST_WIND = {"logistic": ("W0", 2.78), "log": ("V_ref", 7.56)}
@@ -111,6 +113,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     from sitl.campaign.spec import build_scenario
     from sitl.run.scenario import resolve_path
     from sitl.soar.offline import fly_scenario
+    from sitl.soar.budget import mean_wind_along, wind_work
     from sitl.soar.turns import (alternation, energy_map, energy_regulation, map_text, share_at_or_above,
                                  slope_floor, turns, turns_figure, window_slopes)
 
@@ -129,7 +132,10 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         flown = scenario if args.seeds == 1 else build_scenario(
             base, {"turbulence.seed": seed}, {}, f"{scenario.name}@seed={seed}", scenario.source)[0]
         flight = fly_scenario(flown)
-        flight_turns = turns(flight.column("t"), flight.column("z"), flight.column("V"), flight.column("psi"))
+        t, column = flight.column("t"), flight.column
+        work = wind_work(column("v_north"), column("v_east"), column("wind_north"), column("wind_east"),
+                         *mean_wind_along(flight.mean_wind, t, column("z")))
+        flight_turns = turns(t, column("z"), column("V"), column("psi"), work=work)
         pooled += flight_turns
         flights.append(flight_turns)
         first = flight_turns if first is None else first
@@ -160,4 +166,13 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
             line += (f": {100 * share_at_or_above(least, floor):.0f} % of windows at or above {least:g} "
                      "for a loop neutral on average")
         print(line)
+        if math.isfinite(regulation.gust_share):
+            print(f"with the gusts' work in the fit: a turn's change of gust work has sd {regulation.gust_sd:.2f} m, "
+                  f"{regulation.gust_share:.2f} of it still shows in the next level, and the loop's own innovation "
+                  f"(harvest and drag) has sd {regulation.harvest_innovation_sd:.2f} m")
+    budget = [(tr.shear_work, tr.gust_work, tr.delta_e - tr.shear_work - tr.gust_work) for tr in pooled]
+    shear, gust, rest = np.array(budget).T
+    print(f"energy budget per turn (m; mean, sd): mean shear's work {shear.mean():+.2f}, {shear.std():.2f}; "
+          f"gusts' work {gust.mean():+.2f}, {gust.std():.2f}; the rest (drag, vertical air) {rest.mean():+.2f}, "
+          f"{rest.std():.2f}")
     return 0

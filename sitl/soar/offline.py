@@ -10,7 +10,9 @@ holds a setpoint until the next frame. What the MAVLink path adds is its quantis
 is flown, by the bridge's own plant factory, and the controller sees the state through the
 bridge's own sensor model (``sitl.bridge.sensors``, perfect unless the scenario says
 otherwise); the log's height, airspeed, position and load factor are the truth, its
-gamma, psi and bank what the controller saw.
+gamma, psi and bank what the controller saw. The log also keeps the true ground velocity and
+total wind (horizontal, NED, where the wind blows to), and the flight its mean wind, for the
+energy budget of ``sitl.soar.turns``.
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ from companion.cycles import CycleDetector
 from companion.wind_triangle import speed_and_from
 from sitl.plants.base import Plant, VehicleState
 
-COLUMNS = ("t", "z", "V", "gamma", "psi", "phi", "phi_cmd", "load_factor", "x", "y", "zc")
+COLUMNS = ("t", "z", "V", "gamma", "psi", "phi", "phi_cmd", "load_factor", "x", "y", "zc",
+           "v_north", "v_east", "wind_north", "wind_east")
 
 
 def sample_from_state(s: VehicleState) -> Telemetry:
@@ -41,14 +44,16 @@ def sample_from_state(s: VehicleState) -> Telemetry:
 
 @dataclass
 class OfflineFlight:
-    """Samples at the link rate (columns ``COLUMNS``), the ditch time, the controller, and the
-    cycles as the run report finds them (``companion.cycles`` on the flown height, with n)."""
+    """Samples at the link rate (columns ``COLUMNS``), the ditch time, the controller, the
+    cycles as the run report finds them (``companion.cycles`` on the flown height, with n),
+    and the mean wind flown (a ``sitl.wind.MeanWind``; None when the caller did not give it)."""
 
     log: np.ndarray
     ditch_time: float | None
     duration_s: float
     controller: Any
     cycles: list[Any] = field(default_factory=list)
+    mean_wind: Any = None
 
     def column(self, name: str) -> np.ndarray:
         return self.log[:, COLUMNS.index(name)]
@@ -93,16 +98,17 @@ def fly_scenario(scenario: Any, duration_s: float | None = None, wall_limit_s: f
 
     ``wall_limit_s``: raise ``FlightTimeout`` once the flight has taken this much wall time.
     """
-    from sitl.bridge.plants import sensor_spec_from_config
+    from sitl.bridge.plants import air_from_config, make_wind_from_config, sensor_spec_from_config
     from sitl.bridge.sensors import Sensors
 
     plant, bridge = plant_for(scenario)
+    mean_wind = air_from_config(scenario.plant, make_wind_from_config(scenario.wind_name, bridge), bridge).mean
     controller, envelope, config = controller_for(scenario)
     rate_hz = config["telemetry"]["rate_hz"]
     sensors = Sensors(sensor_spec_from_config(bridge), 1.0 / rate_hz)
     try:
         return fly(plant, controller, duration_s or scenario.duration_s, rate_hz, envelope,
-                   sensors if not sensors.perfect else None, wall_limit_s)
+                   sensors if not sensors.perfect else None, wall_limit_s, mean_wind)
     finally:
         plant.close()
 
@@ -112,9 +118,10 @@ class FlightTimeout(RuntimeError):
 
 
 def fly(plant: Plant, controller: Any, duration_s: float, rate_hz: float = 50.0,
-        envelope: Any = None, sensors: Any = None, wall_limit_s: float | None = None) -> OfflineFlight:
+        envelope: Any = None, sensors: Any = None, wall_limit_s: float | None = None,
+        mean_wind: Any = None) -> OfflineFlight:
     """Close the loop at ``rate_hz``: sample (through ``sensors``, a ``sitl.bridge.sensors.Sensors``,
-    when given), controller (and envelope), hold, physics."""
+    when given), controller (and envelope), hold, physics. ``mean_wind`` is only recorded."""
     substeps = round(1.0 / (rate_hz * plant.dt))
     if substeps < 1 or abs(substeps * plant.dt * rate_hz - 1.0) > 1e-9:
         raise ValueError(f"the physics rate {1 / plant.dt:g} Hz is not a multiple of the link rate {rate_hz:g} Hz")
@@ -139,12 +146,12 @@ def fly(plant: Plant, controller: Any, duration_s: float, rate_hz: float = 50.0,
         if cycle is not None:
             cycles.append(cycle)
         rows.append((s.t, s.z, s.V, sample.gamma, sample.psi, sample.phi, phi, s.load_factor, s.x, s.y,
-                     getattr(controller, "zc", math.nan)))
+                     getattr(controller, "zc", math.nan), s.v_north, s.v_east, s.wind_north, s.wind_east))
         for _ in range(substeps):
             plant.step(roll_from_bank(phi))
         if plant.ditched:
             break
-    return OfflineFlight(np.array(rows), plant.ditch_time, duration_s, controller, cycles)
+    return OfflineFlight(np.array(rows), plant.ditch_time, duration_s, controller, cycles, mean_wind)
 
 
 #: What "sustained" means for a soaring flight (README, "Soaring"): no ditch, never below 1 m,

@@ -16,7 +16,10 @@ strongly a turn undoes the energy its predecessors left it with, and how much en
 turn adds that no regulation of the level could have foreseen (its innovation);
 ``slope_floor`` is the window slope's spread that innovation alone leaves, for a loop that
 restored its energy level (a turn's mean energy) completely every turn, and
-``share_at_or_above`` the share of windows such a spread leaves at the criterion.
+``share_at_or_above`` the share of windows such a spread leaves at the criterion. Given
+the flight's wind budget (``sitl.soar.budget``), each turn also books the work of the mean
+shear and of the gusts, and ``energy_regulation`` separates the gusts' part of the
+innovation from the loop's own.
 
 Pure: arrays in, dataclasses out. ``python -m sitl soar turns`` flies the flights and prints
 the map.
@@ -32,6 +35,7 @@ import numpy as np
 
 from companion.objective import total_energy
 from sitl.run.report import energy_slope
+from sitl.soar.budget import WindWork
 
 #: Bottom-height bins (m) of ``energy_map``, as (low, high) edges.
 DEFAULT_BINS = (0.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, math.inf)
@@ -40,7 +44,9 @@ DEFAULT_BINS = (0.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, math.inf)
 @dataclass(frozen=True)
 class Turn:
     """One full turn of the heading: times (s), its lowest height (m), energies (m): at its start
-    and end, and its mean over the turn (what a least-squares slope over many turns sees)."""
+    and end, and its mean over the turn (what a least-squares slope over many turns sees).
+    With a wind budget (``sitl.soar.budget``) also the mean shear's and the gusts' work over
+    the turn (m) and the turn's mean of the gusts' cumulative work (m); NaN without one."""
 
     t_start: float
     t_end: float
@@ -48,6 +54,9 @@ class Turn:
     e_start: float
     e_end: float
     e_mean: float
+    shear_work: float = math.nan
+    gust_work: float = math.nan
+    gust_level: float = math.nan
 
     @property
     def delta_e(self) -> float:
@@ -67,8 +76,10 @@ class EnergyBin:
 
 
 def turns(t: np.ndarray, z: np.ndarray, V: np.ndarray, psi: np.ndarray, g: float = 9.80665,
-          min_samples: int = 10) -> list[Turn]:
-    """The flight's complete turns, either way round (``psi``: heading in rad, any wrap).
+          min_samples: int = 10, work: WindWork | None = None) -> list[Turn]:
+    """The flight's complete turns, either way round (``psi``: heading in rad, any wrap), with
+    each turn's share of ``work`` (the flight's wind budget, ``sitl.soar.budget.wind_work``)
+    when it is given.
 
     The partial turns at the start and at the end are left out (so a ditched flight's last
     turn, the one that met the sea, is not among them); so is a "turn" of fewer than
@@ -76,6 +87,8 @@ def turns(t: np.ndarray, z: np.ndarray, V: np.ndarray, psi: np.ndarray, g: float
     t, z, V, psi = (np.asarray(a, dtype=float) for a in (t, z, V, psi))
     if not len(t) == len(z) == len(V) == len(psi):
         raise ValueError("turns: t, z, V and psi must have one sample each")
+    if work is not None and not len(work.shear) == len(work.gust) == len(t):
+        raise ValueError("turns: the wind work must have one sample per sample of t")
     if len(t) < 2:
         return []
     unwrapped = np.unwrap(psi)
@@ -89,8 +102,12 @@ def turns(t: np.ndarray, z: np.ndarray, V: np.ndarray, psi: np.ndarray, g: float
             continue
         # to the next turn's first sample, so that the turns' energy changes add up
         first, last = rows[0], min(rows[-1] + 1, len(t) - 1)
+        budget = {}
+        if work is not None:
+            budget = dict(shear_work=float(work.shear[last] - work.shear[first]),
+                          gust_work=float(work.gust[last] - work.gust[first]), gust_level=float(work.gust[rows].mean()))
         out.append(Turn(t_start=float(t[first]), t_end=float(t[last]), z_bottom=float(z[first:last + 1].min()),
-                        e_start=float(e[first]), e_end=float(e[last]), e_mean=float(e[rows].mean())))
+                        e_start=float(e[first]), e_end=float(e[last]), e_mean=float(e[rows].mean()), **budget))
     return out
 
 
@@ -130,34 +147,55 @@ class EnergyRegulation:
     walk), below -1 for one that overshoots (towards the alternation, -2). ``innovation_sd``
     (m) is the spread of what is left: the change of level from one turn to the next that the
     level does not explain. ``changes`` is how many turn-to-turn changes were fitted,
-    ``period_s`` the mean duration of a turn."""
+    ``period_s`` the mean duration of a turn.
+
+    With the turns' wind budget the fit is also made with the gusts' work in it,
+    m_next - m = restoring (m - mean) + gust_share dG + innovation, dG the change of the turns'
+    mean cumulative gust work: ``gust_sd`` (m) is the spread of dG, ``gust_share`` how much of
+    it still shows in the level (1: all of it, 0: the loop made up for it within the turn, or
+    the gust gave it back), and ``harvest_innovation_sd`` (m) what is left then: the scatter
+    of the loop's own harvest and drag. All three are NaN without a budget."""
 
     changes: int
     restoring: float
     innovation_sd: float
     period_s: float
+    gust_sd: float = math.nan
+    gust_share: float = math.nan
+    harvest_innovation_sd: float = math.nan
 
 
 def energy_regulation(flights: Sequence[Sequence[Turn]]) -> EnergyRegulation | None:
     """The least-squares fit of each turn's change of level to the next on its level, about each
     flight's own mean (flights pooled, in any number; each flight's turns in order); None with
     fewer than three changes in all."""
-    start, gain, spans = [], [], []
+    start, gain, gust, spans = [], [], [], []
     for sequence in flights:
         if len(sequence) < 2:
             continue
         level = np.array([tr.e_mean for tr in sequence])
         start += list(level[:-1] - level.mean())
         gain += list(np.diff(level))
+        gust += list(np.diff([tr.gust_level for tr in sequence]))
         spans += [tr.t_end - tr.t_start for tr in sequence]
     if len(start) < 3 or not np.any(start):
         return None
-    x, y = np.array(start), np.array(gain)
-    design = np.column_stack([x, np.ones_like(x)])
-    coefficients, *_ = np.linalg.lstsq(design, y, rcond=None)
-    residual = y - design @ coefficients
+    x, y, dG = np.array(start), np.array(gain), np.array(gust)
+    coefficients, residual = _fit([x], y)
+    with_gust = {}
+    if np.all(np.isfinite(dG)) and dG.std() > 1e-6:  # smooth air books float noise only
+        gust_coefficients, gust_residual = _fit([x, dG], y)
+        with_gust = dict(gust_sd=float(dG.std()), gust_share=float(gust_coefficients[1]),
+                         harvest_innovation_sd=float(gust_residual.std()))
     return EnergyRegulation(changes=len(x), restoring=float(coefficients[0]), innovation_sd=float(residual.std()),
-                            period_s=float(np.mean(spans)))
+                            period_s=float(np.mean(spans)), **with_gust)
+
+
+def _fit(columns: list[np.ndarray], y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least squares of y on the columns and a constant: (coefficients, residual)."""
+    design = np.column_stack(columns + [np.ones_like(y)])
+    coefficients, *_ = np.linalg.lstsq(design, y, rcond=None)
+    return coefficients, y - design @ coefficients
 
 
 def slope_floor(innovation_sd: float, period_s: float, window_s: float = 200.0) -> float:
