@@ -135,6 +135,7 @@ def test_soar_turns_maps_the_loiter_laws_turns_offline(tmp_path):
     assert "gusts' work +0.00, 0.00" in budget or "gusts' work -0.00, 0.00" in budget, budget
     assert "with the gusts' work in the fit" not in proc.stdout
     assert figure.stat().st_size > 10_000
+    assert int.from_bytes(figure.read_bytes()[16:20], "big") > 1800  # PNG width: three panels, the budget's too
 
 
 def test_soar_turns_refuses_seeds_without_turbulence():
@@ -142,3 +143,19 @@ def test_soar_turns_refuses_seeds_without_turbulence():
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert "turbulence" in proc.stderr
+
+
+def test_soar_turns_flies_its_seeds_in_processes_with_the_same_result():
+    """Two 40 s light-turbulence flights in two worker processes print what one process prints."""
+    def turns_output(*extra):
+        proc = subprocess.run([sys.executable, "-m", "sitl", "soar", "turns", "soar-jsbsim-loiter-turbulence-light",
+                               "--seeds", "2", "--duration", "40", *extra], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        return proc.stdout
+
+    serial = turns_output("--workers", "1")
+    assert serial.startswith("seed 1: ") and "\nseed 2: " in serial and "energy budget per turn" in serial
+    assert turns_output("--workers", "2") == serial
+    refused = subprocess.run([sys.executable, "-m", "sitl", "soar", "turns", "soar-jsbsim-loiter", "--workers", "0"],
+                             capture_output=True, text=True, timeout=60)
+    assert refused.returncode == 2 and "--workers" in refused.stderr

@@ -21,7 +21,9 @@ the mean shear, of the gusts, and the rest (``sitl.soar.budget``). Exit 2 on a b
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import os
 
 #: The optimal baseline's least winds (``python -m sitl optimal --min-wind PROFILE --pattern travel``).
 OPTIMAL_LEAST_WIND = {"logistic": ("W0", 2.78), "log": ("V_ref", 7.56)}
@@ -38,6 +40,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="fly turbulence seeds 1..N (the scenario needs a turbulence section for N > 1)")
     turns.add_argument("--duration", type=float, default=None, help="override duration_s")
     turns.add_argument("--figure", default=None, help="also draw the map and the first flight's turns to this PNG")
+    turns.add_argument("--workers", type=int, default=None,
+                       help="fly the seeds in this many processes (default: one per core, at most one per seed)")
     least = sub.add_parser("least-wind", help="bisect the least wind at which a scenario sustains")
     least.add_argument("scenario", help="a scenario YAML file or a shipped name (its wind strength is varied)")
     least.add_argument("--low", type=float, default=None, help="lowest strength tried (default: the optimal least wind)")
@@ -103,22 +107,44 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def turns_of_flight(job: tuple) -> tuple[float, list, list[float]]:
+    """One flight of ``soar turns`` (a (scenario, window_s) pair, flown offline): its time aloft,
+    its turns with their wind budget, and its energy slope over each window flown, every half
+    window. Module-level, so that a process pool can run it."""
+    from companion.objective import total_energy
+    from sitl.soar.budget import mean_wind_along, wind_work
+    from sitl.soar.offline import fly_scenario
+    from sitl.soar.turns import turns, window_slopes
+
+    scenario, window = job
+    flight = fly_scenario(scenario)
+    t, column = flight.column("t"), flight.column
+    work = wind_work(column("v_north"), column("v_east"), column("wind_north"), column("wind_east"),
+                     *mean_wind_along(flight.mean_wind, t, column("z")))
+    flight_turns = turns(t, column("z"), column("V"), column("psi"), work=work)
+    slopes = window_slopes(t, total_energy(column("V"), column("z")), window, window / 2.0, t_end=flight.aloft_s,
+                           start_s=window / 2.0)
+    return flight.aloft_s, flight_turns, slopes
+
+
 def run_turns(args: argparse.Namespace, scenario) -> int:
-    """``soar turns``: the pooled energy map of the flights' turns, each flight's line, and the
-    spread of the energy slope over the flights' windows."""
+    """``soar turns``: the pooled energy map of the flights' turns, each flight's line, the
+    spread of the energy slope over the flights' windows, the turns' energy regulation and
+    their energy budget. The seeds fly in ``--workers`` processes; the lines come in seed order."""
+    from concurrent.futures import ProcessPoolExecutor
+
     import numpy as np
 
-    from companion.objective import total_energy
     from companion.schema import ConfigError, load_yaml
     from sitl.campaign.spec import build_scenario
     from sitl.run.scenario import resolve_path
-    from sitl.soar.offline import fly_scenario
-    from sitl.soar.budget import mean_wind_along, wind_work
-    from sitl.soar.turns import (alternation, energy_map, energy_regulation, map_text, share_at_or_above,
-                                 slope_floor, turns, turns_figure, window_slopes)
+    from sitl.soar.turns import alternation, energy_map, energy_regulation, map_text, share_at_or_above, slope_floor, \
+        turns_figure
 
     if args.seeds < 1:
         raise ConfigError("--seeds", f"must be at least 1, got {args.seeds}")
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError("--workers", f"must be at least 1, got {args.workers}")
     if args.seeds > 1 and not scenario.world.get("turbulence"):
         raise ConfigError("turbulence", "--seeds > 1 varies the turbulence seed; this scenario has no turbulence")
     base = load_yaml(resolve_path(args.scenario))
@@ -128,21 +154,20 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     pooled, slopes, first, flights = [], [], None, []
     window = float(scenario.criteria.get("energy_slope_window_s", 200.0))
     least = scenario.criteria.get("min_energy_slope_mps")
-    for seed in range(1, args.seeds + 1):
-        flown = scenario if args.seeds == 1 else build_scenario(
-            base, {"turbulence.seed": seed}, {}, f"{scenario.name}@seed={seed}", scenario.source)[0]
-        flight = fly_scenario(flown)
-        t, column = flight.column("t"), flight.column
-        work = wind_work(column("v_north"), column("v_east"), column("wind_north"), column("wind_east"),
-                         *mean_wind_along(flight.mean_wind, t, column("z")))
-        flight_turns = turns(t, column("z"), column("V"), column("psi"), work=work)
-        pooled += flight_turns
-        flights.append(flight_turns)
-        first = flight_turns if first is None else first
-        slopes += window_slopes(flight.column("t"), total_energy(flight.column("V"), flight.column("z")), window,
-                                window / 2.0, t_end=flight.aloft_s, start_s=window / 2.0)
-        print(f"seed {seed}: aloft {flight.aloft_s:.1f} s, {len(flight_turns)} turns, "
-              f"turn-to-turn correlation of de {alternation(flight_turns):+.2f}", flush=True)
+    flown = [(scenario if args.seeds == 1 else build_scenario(
+        base, {"turbulence.seed": seed}, {}, f"{scenario.name}@seed={seed}", scenario.source)[0], window)
+        for seed in range(1, args.seeds + 1)]
+    workers = min(args.seeds, args.workers or os.cpu_count() or 1)
+    with contextlib.ExitStack() as stack:
+        results = map(turns_of_flight, flown) if workers == 1 else \
+            stack.enter_context(ProcessPoolExecutor(workers)).map(turns_of_flight, flown)
+        for seed, (aloft_s, flight_turns, flight_slopes) in enumerate(results, start=1):
+            pooled += flight_turns
+            flights.append(flight_turns)
+            first = flight_turns if first is None else first
+            slopes += flight_slopes
+            print(f"seed {seed}: aloft {aloft_s:.1f} s, {len(flight_turns)} turns, "
+                  f"turn-to-turn correlation of de {alternation(flight_turns):+.2f}", flush=True)
     if not pooled:
         print(f"no full turns in {scenario.name}: its law does not loop one way (an S-cycle?)")
         return 1

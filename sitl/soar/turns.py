@@ -250,13 +250,17 @@ def map_text(bins: Sequence[EnergyBin]) -> str:
 
 def turns_figure(pooled: Sequence[Turn], first_flight: Sequence[Turn], path, title: str = ""):
     """Two panels: every pooled turn's energy change against its bottom height (with the bin
-    means), and the first flight's energy change turn after turn (the alternation)."""
+    means), and the first flight's energy change turn after turn (the alternation). A third
+    when the turns carry a wind budget: the first flight's energy and the budget's three
+    parts summed turn after turn (the shear's work, the gusts' and the rest)."""
     from pathlib import Path
 
     from sitl.figures import _pyplot
 
     plt = _pyplot()
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.2))
+    budget = bool(first_flight) and all(math.isfinite(tr.gust_work) for tr in first_flight)
+    fig, axes = plt.subplots(1, 3 if budget else 2, figsize=(18 if budget else 12, 4.2))
+    left, right = axes[0], axes[1]
     left.scatter([tr.z_bottom for tr in pooled], [tr.delta_e for tr in pooled], s=6, alpha=0.35, color="tab:blue",
                  label=f"{len(pooled)} turns")
     bins = energy_map(pooled)
@@ -271,6 +275,18 @@ def turns_figure(pooled: Sequence[Turn], first_flight: Sequence[Turn], path, tit
     right.axhline(0.0, color="grey", lw=0.8)
     right.set(xlabel="turn (first flight)", ylabel="energy change over the turn (m)",
               title=f"turn-to-turn correlation {alternation(first_flight):+.2f}")
+    if budget:
+        shear = np.cumsum([tr.shear_work for tr in first_flight])
+        gust = np.cumsum([tr.gust_work for tr in first_flight])
+        change = np.cumsum([tr.delta_e for tr in first_flight])
+        ax = axes[2]
+        ax.plot(index, change, color="black", label="energy change")
+        ax.plot(index, shear, color="tab:green", label="mean shear's work")
+        ax.plot(index, gust, color="tab:orange", label="gusts' work")
+        ax.plot(index, change - shear - gust, color="tab:purple", label="rest (drag, vertical air)")
+        ax.axhline(0.0, color="grey", lw=0.8)
+        ax.set(xlabel="turn (first flight)", ylabel="summed over the turns so far (m)", title="energy budget")
+        ax.legend(loc="best", fontsize=8)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
