@@ -63,9 +63,8 @@ def mean_wind_along(mean_wind: Any, t: Any, z: Any) -> tuple[np.ndarray, np.ndar
     """(North, East) components (m/s, where it blows to) of a ``sitl.wind.MeanWind`` at each
     sample's time and height."""
     t, z = np.asarray(t, dtype=float), np.asarray(z, dtype=float)
-    if mean_wind.steady:
+    if mean_wind.steady:  # one profile for every sample: evaluate it on the whole array
         east, north = mean_wind.vector(0.0, z)
-        return np.broadcast_to(np.asarray(north, dtype=float), z.shape).copy(), \
-            np.broadcast_to(np.asarray(east, dtype=float), z.shape).copy()
-    pairs = [mean_wind.vector(float(ti), float(zi), xp=np) for ti, zi in zip(t, z)]
-    return np.array([p[1] for p in pairs], dtype=float), np.array([p[0] for p in pairs], dtype=float)
+        return north + np.zeros_like(z), east + np.zeros_like(z)
+    pairs = np.array([mean_wind.vector(float(ti), float(zi)) for ti, zi in zip(t, z)], dtype=float)
+    return pairs[:, 1], pairs[:, 0]

@@ -46,7 +46,7 @@ def sample_from_state(s: VehicleState) -> Telemetry:
 class OfflineFlight:
     """Samples at the link rate (columns ``COLUMNS``), the ditch time, the controller, the
     cycles as the run report finds them (``companion.cycles`` on the flown height, with n),
-    and the mean wind flown (a ``sitl.wind.MeanWind``; None when the caller did not give it)."""
+    and the mean wind flown (a ``sitl.wind.MeanWind``; ``fly_scenario`` sets it, ``fly`` leaves None)."""
 
     log: np.ndarray
     ditch_time: float | None
@@ -107,10 +107,12 @@ def fly_scenario(scenario: Any, duration_s: float | None = None, wall_limit_s: f
     rate_hz = config["telemetry"]["rate_hz"]
     sensors = Sensors(sensor_spec_from_config(bridge), 1.0 / rate_hz)
     try:
-        return fly(plant, controller, duration_s or scenario.duration_s, rate_hz, envelope,
-                   sensors if not sensors.perfect else None, wall_limit_s, mean_wind)
+        flight = fly(plant, controller, duration_s or scenario.duration_s, rate_hz, envelope,
+                     sensors if not sensors.perfect else None, wall_limit_s)
     finally:
         plant.close()
+    flight.mean_wind = mean_wind
+    return flight
 
 
 class FlightTimeout(RuntimeError):
@@ -118,10 +120,9 @@ class FlightTimeout(RuntimeError):
 
 
 def fly(plant: Plant, controller: Any, duration_s: float, rate_hz: float = 50.0,
-        envelope: Any = None, sensors: Any = None, wall_limit_s: float | None = None,
-        mean_wind: Any = None) -> OfflineFlight:
+        envelope: Any = None, sensors: Any = None, wall_limit_s: float | None = None) -> OfflineFlight:
     """Close the loop at ``rate_hz``: sample (through ``sensors``, a ``sitl.bridge.sensors.Sensors``,
-    when given), controller (and envelope), hold, physics. ``mean_wind`` is only recorded."""
+    when given), controller (and envelope), hold, physics."""
     substeps = round(1.0 / (rate_hz * plant.dt))
     if substeps < 1 or abs(substeps * plant.dt * rate_hz - 1.0) > 1e-9:
         raise ValueError(f"the physics rate {1 / plant.dt:g} Hz is not a multiple of the link rate {rate_hz:g} Hz")
@@ -151,7 +152,7 @@ def fly(plant: Plant, controller: Any, duration_s: float, rate_hz: float = 50.0,
             plant.step(roll_from_bank(phi))
         if plant.ditched:
             break
-    return OfflineFlight(np.array(rows), plant.ditch_time, duration_s, controller, cycles, mean_wind)
+    return OfflineFlight(np.array(rows), plant.ditch_time, duration_s, controller, cycles)
 
 
 #: What "sustained" means for a soaring flight (README, "Soaring"): no ditch, never below 1 m,
