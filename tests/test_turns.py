@@ -154,6 +154,7 @@ def test_soar_turns_flies_its_seeds_in_processes_with_the_same_result():
         return proc.stdout
 
     serial = turns_output("--workers", "1")
+    assert "a loop that also made up for every gust within its turn would see window slopes of sd" in serial
     assert serial.startswith("seed 1: ") and "\nseed 2: " in serial and "energy budget per turn" in serial
     assert turns_output("--workers", "2") == serial
     refused = subprocess.run([sys.executable, "-m", "sitl", "soar", "turns", "soar-jsbsim-loiter", "--workers", "0"],

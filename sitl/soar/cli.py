@@ -127,6 +127,19 @@ def turns_of_flight(job: tuple) -> tuple[float, list, list[float]]:
     return flight.aloft_s, flight_turns, slopes
 
 
+def floor_text(innovation_sd: float, period_s: float, window: float, least: float | None) -> str:
+    """The slope floor an innovation leaves (``sitl.soar.turns.slope_floor``), and the share of
+    windows it leaves at or above the criterion ``least`` when there is one."""
+    from sitl.soar.turns import share_at_or_above, slope_floor
+
+    floor = slope_floor(innovation_sd, period_s, window)
+    text = f"{floor:.4f} m/s"
+    if least is not None:
+        text += (f": {100 * share_at_or_above(least, floor):.0f} % of windows at or above {least:g} "
+                 "for a loop neutral on average")
+    return text
+
+
 def run_turns(args: argparse.Namespace, scenario) -> int:
     """``soar turns``: the pooled energy map of the flights' turns, each flight's line, the
     spread of the energy slope over the flights' windows, the turns' energy regulation and
@@ -138,8 +151,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     from companion.schema import ConfigError, load_yaml
     from sitl.campaign.spec import build_scenario
     from sitl.run.scenario import resolve_path
-    from sitl.soar.turns import alternation, energy_map, energy_regulation, map_text, share_at_or_above, slope_floor, \
-        turns_figure
+    from sitl.soar.turns import alternation, energy_map, energy_regulation, map_text, turns_figure
 
     if args.seeds < 1:
         raise ConfigError("--seeds", f"must be at least 1, got {args.seeds}")
@@ -151,7 +163,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     if args.duration is not None:
         scenario = scenario.with_duration(args.duration)
         base["duration_s"] = scenario.duration_s
-    pooled, slopes, first, flights = [], [], None, []
+    slopes, flights = [], []
     window = float(scenario.criteria.get("energy_slope_window_s", 200.0))
     least = scenario.criteria.get("min_energy_slope_mps")
     flown = [(scenario if args.seeds == 1 else build_scenario(
@@ -162,18 +174,17 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         results = map(turns_of_flight, flown) if workers == 1 else \
             stack.enter_context(ProcessPoolExecutor(workers)).map(turns_of_flight, flown)
         for seed, (aloft_s, flight_turns, flight_slopes) in enumerate(results, start=1):
-            pooled += flight_turns
             flights.append(flight_turns)
-            first = flight_turns if first is None else first
             slopes += flight_slopes
             print(f"seed {seed}: aloft {aloft_s:.1f} s, {len(flight_turns)} turns, "
                   f"turn-to-turn correlation of de {alternation(flight_turns):+.2f}", flush=True)
+    pooled = [tr for flight_turns in flights for tr in flight_turns]
     if not pooled:
         print(f"no full turns in {scenario.name}: its law does not loop one way (an S-cycle?)")
         return 1
     print(map_text(energy_map(pooled)))
     if args.figure:
-        print(f"figure: {turns_figure(pooled, first, args.figure, f'{scenario.name}, {args.seeds} flight(s)')}")
+        print(f"figure: {turns_figure(pooled, flights[0], args.figure, f'{scenario.name}, {args.seeds} flight(s)')}")
     if slopes:
         line = (f"energy slope over {len(slopes)} windows of {window:g} s flown (every {window / 2:g} s from "
                 f"{window / 2:g} s): mean {np.mean(slopes):+.4f} m/s, sd {np.std(slopes):.4f}")
@@ -185,17 +196,15 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         print(f"turn-to-turn energy, a turn's mean m ({regulation.changes} changes, turns of "
               f"{regulation.period_s:.1f} s): m_next - m = {regulation.restoring:+.2f} (m - mean) + innovation of sd "
               f"{regulation.innovation_sd:.2f} m (-1: restored every turn)")
-        floor = slope_floor(regulation.innovation_sd, regulation.period_s, window)
-        line = f"a loop that restored its energy every turn would still see window slopes of sd {floor:.4f} m/s"
-        if least is not None:
-            line += (f": {100 * share_at_or_above(least, floor):.0f} % of windows at or above {least:g} "
-                     "for a loop neutral on average")
-        print(line)
+        print("a loop that restored its energy every turn would still see window slopes of sd "
+              + floor_text(regulation.innovation_sd, regulation.period_s, window, least))
         if math.isfinite(regulation.gust_share):
             print(f"with the gusts' work in the fit: a turn's change of gust work has sd {regulation.gust_sd:.2f} m, "
                   f"{regulation.gust_share:.2f} of it still shows in the next level, and the loop's own innovation "
-                  f"(harvest and drag) has sd {regulation.harvest_innovation_sd:.2f} m")
-    budget = [(tr.shear_work, tr.gust_work, tr.delta_e - tr.shear_work - tr.gust_work) for tr in pooled]
+                  f"(harvest and drag) has sd {regulation.harvest_innovation_sd:.2f} m; a loop that also made up "
+                  "for every gust within its turn would see window slopes of sd "
+                  + floor_text(regulation.harvest_innovation_sd, regulation.period_s, window, least))
+    budget = [(tr.shear_work, tr.gust_work, tr.rest_work) for tr in pooled]
     shear, gust, rest = np.array(budget).T
     print(f"energy budget per turn (m; mean, sd): mean shear's work {shear.mean():+.2f}, {shear.std():.2f}; "
           f"gusts' work {gust.mean():+.2f}, {gust.std():.2f}; the rest (drag, vertical air) {rest.mean():+.2f}, "

@@ -62,6 +62,11 @@ class Turn:
     def delta_e(self) -> float:
         return self.e_end - self.e_start
 
+    @property
+    def rest_work(self) -> float:
+        """What the wind budget leaves of the energy change (m): drag and the vertical air."""
+        return self.delta_e - self.shear_work - self.gust_work
+
 
 @dataclass(frozen=True)
 class EnergyBin:
@@ -283,7 +288,8 @@ def turns_figure(pooled: Sequence[Turn], first_flight: Sequence[Turn], path, tit
         ax.plot(index, change, color="black", label="energy change")
         ax.plot(index, shear, color="tab:green", label="mean shear's work")
         ax.plot(index, gust, color="tab:orange", label="gusts' work")
-        ax.plot(index, change - shear - gust, color="tab:purple", label="rest (drag, vertical air)")
+        ax.plot(index, np.cumsum([tr.rest_work for tr in first_flight]), color="tab:purple",
+                label="rest (drag, vertical air)")
         ax.axhline(0.0, color="grey", lw=0.8)
         ax.set(xlabel="turn (first flight)", ylabel="summed over the turns so far (m)", title="energy budget")
         ax.legend(loc="best", fontsize=8)
