@@ -114,3 +114,18 @@ def test_tail_frames_the_same_records_as_pymavlink_even_in_pieces(flight, tmp_pa
     assert tail.records == len(records)
     assert tail.vehicle_sysid == 1 and tail.flown_s == pytest.approx(truth["t"][-1], abs=1e-3)
     assert tail.setpoints == len(truth["t"])
+
+
+def test_a_stuck_time_blames_the_vehicle_only_while_the_companion_still_writes():
+    from sitl.run.orchestrate import ALIVE_AFTER_S, _stalled
+    tail = TlogTail("unused.tlog")
+    tail.last_time_advance = 10.0
+    # a companion stopped mid-step: the rest of the step's records are read a poll later
+    tail.last_record = 10.02
+    assert _stalled(tail, 11.0, stall_s=1.5) is None
+    assert _stalled(tail, 11.51, stall_s=1.5) is None  # time stuck, but nobody wrote since
+    assert _stalled(tail, 11.53, stall_s=1.5) == "companion"
+    # the companion's heartbeat after the time stopped: the vehicle is the one stuck
+    tail.last_record = 10.0 + ALIVE_AFTER_S + 0.3
+    assert _stalled(tail, 11.4, stall_s=1.5) is None
+    assert _stalled(tail, 11.6, stall_s=1.5) == "vehicle"

@@ -32,6 +32,9 @@ from sitl.run.tlog_tail import TlogTail
 
 POLL_S = 0.02
 TLOG_NAME = "flight.tlog"
+ALIVE_AFTER_S = 0.5
+"""A record this long after the vehicle's time last advanced shows the companion writing on
+its own clock (its 1 Hz heartbeat), not finishing the burst of the step it was stopped in."""
 BRIDGE_SUMMARY = "bridge summary:"
 
 
@@ -423,12 +426,28 @@ def _watch(roles: dict[str, Child], tail: TlogTail, scenario: Scenario, started:
                        f"companion: {roles['companion'].last_lines() or '(no output)'}"
             continue
         marks.setdefault("first_telemetry", now)
-        if now - tail.last_record > t["stall_s"]:
+        stalled = _stalled(tail, now, t["stall_s"])
+        if stalled == "companion":
             return f"companion hung: its tlog got nothing for {t['stall_s']:g} s " \
                    f"(at t = {tail.flown_s:.2f} s; process state {_state(roles['companion'])})"
-        if now - tail.last_time_advance > t["stall_s"]:
+        if stalled == "vehicle":
             return f"bridge hung: simulated time stuck at t = {tail.flown_s:.2f} s for {t['stall_s']:g} s " \
                    f"while the companion is alive (process state {_state(bridge)})"
+
+
+def _stalled(tail: TlogTail, now: float, stall_s: float) -> str | None:
+    """Who stopped the flight: ``"companion"`` (its tlog silent for ``stall_s``), ``"vehicle"``
+    (its time stuck for ``stall_s`` while the companion still writes) or None.
+
+    A companion stopped mid-step leaves the rest of that step's records (read a poll after
+    the ATTITUDE that advanced the time), so a stuck time alone does not blame the vehicle:
+    it takes a record at least ``ALIVE_AFTER_S`` after the time stopped.
+    """
+    if now - tail.last_record > stall_s:
+        return "companion"
+    if now - tail.last_time_advance > stall_s and tail.last_record - tail.last_time_advance >= ALIVE_AFTER_S:
+        return "vehicle"
+    return None
 
 
 STATES = {"R": "running", "S": "sleeping", "D": "in disk wait", "T": "stopped", "t": "traced",
@@ -598,7 +617,8 @@ def _watch_companion(roles: dict[str, Child], tail: TlogTail, scenario: Scenario
                        f"companion: {companion.last_lines() or '(no output)'}"
             continue
         marks.setdefault("first_telemetry", now)
-        if now - tail.last_record > t["stall_s"]:
+        stalled = _stalled(tail, now, t["stall_s"])
+        if stalled == "companion":
             return f"companion hung: its tlog got nothing for {t['stall_s']:g} s (at t = {tail.flown_s:.2f} s)"
-        if now - tail.last_time_advance > t["stall_s"]:
+        if stalled == "vehicle":
             return f"ArduPlane hung: its time stuck at t = {tail.flown_s:.2f} s for {t['stall_s']:g} s"
