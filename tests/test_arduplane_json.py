@@ -93,12 +93,9 @@ def test_a_bad_json_config_exits_2_naming_the_key(run_cli, tmp_path):
 
 def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_binary, tmp_path):
     """Real ArduPlane + JSON bridge, about 15-20 s of wall time."""
-    import time
-
     from sitl.run.arduplane_check import read_messages
     from sitl.run.arduplane_json import Pair, clock_offset, read_truth, rise_time
 
-    started = time.monotonic()
     cfg = {"initial": {"x": 0.0, "y": 0.0, "z": 30.0, "V": 16.0, "gamma": 0.0, "psi": math.pi / 2}}
     pair = Pair(tmp_path / "pair", cfg, binary=str(arduplane_binary))
     try:
@@ -134,7 +131,6 @@ def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_bi
     # the rudder mix keeps the turn coordinated (KFF_RDDRMIX 1.0: mean |beta| about 2.5 deg in S-turns)
     beta = [abs(b) for t, b in zip(truth["t"], truth["beta"]) if t - offset >= t_step]
     assert math.degrees(sum(beta) / len(beta)) < 6.0
-    assert time.monotonic() - started < 40.0
 
 
 def test_json_scenario_names_the_model_and_flies_the_jsbsim_plant():

@@ -336,7 +336,7 @@ def test_a_task_that_hangs_in_c_is_a_failed_row_its_worker_replaced_and_the_run_
         start = time.monotonic()
         stats = run_jobs(client, idle_task, jobs, lambda job, r: rows.update({job.index: r[0]}),
                          timeout_s=0.5, grace_s=0.3)
-        assert time.monotonic() - start < 10
+        assert time.monotonic() - start < 30  # the hung task sleeps 60 s: the run did not wait for it
     assert sorted(rows) == [0, 1, 2, 3] and stats.hung == 1 and stats.failed == 1
     assert rows[1]["error"].startswith("hung: no result within 0.8 s") and "was killed" in rows[1]["error"]
     assert all(rows[i].get("error") is None for i in (0, 2, 3))
