@@ -51,6 +51,13 @@ def test_scenario_names_the_vehicle_and_needs_no_plant():
                         "companion": {"preset": "case1-esc2"}, "duration_s": 1.0}, "x", "x.yaml")
 
 
+def assert_esc_kept_the_stream_rate(summary: dict) -> None:
+    """The ESC ran at the stream's rate. ArduPlane is not in lockstep with the companion, so a
+    frame late on a loaded machine may cost a catch-up step (at most 2 % of the setpoints),
+    but never a re-sync."""
+    assert summary["esc_resyncs"] == 0 and summary["catch_up_steps"] <= 0.02 * summary["setpoints"], summary
+
+
 def test_guided_flight_on_arduplane_follows_the_companion(arduplane_binary, run_cli, tmp_path):
     """Slow (~40 s): real ArduPlane SITL, built-in plane model, companion on SERIAL1."""
     out = tmp_path / "run"
@@ -65,7 +72,8 @@ def test_guided_flight_on_arduplane_follows_the_companion(arduplane_binary, run_
     assert len(acks) == 5 and set(acks) == {0}, acks
     assert attitude_rate_hz(flight) >= 45.0
     companion_log = (out / "companion.log").read_text()
-    assert "streams at 50 Hz by SET_MESSAGE_INTERVAL" in companion_log and "catch_up_steps=0" in companion_log
+    assert "streams at 50 Hz by SET_MESSAGE_INTERVAL" in companion_log
+    assert_esc_kept_the_stream_rate(report["companion_summary"])
     error_deg, n = roll_tracking_deg(flight)
     assert n > 300 and error_deg <= 5.0, error_deg
     # after the companion's last setpoint ArduPlane holds it for its 3 s timeout, then navigates

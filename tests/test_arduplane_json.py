@@ -9,7 +9,6 @@ holds wings level 2 s and commands a 30 deg bank for 4 s: about 15-20 s of wall 
 from __future__ import annotations
 
 import math
-import re
 
 import pytest
 
@@ -17,6 +16,7 @@ from sitl.bridge.config import load_config
 from sitl.bridge.json_loop import JsonPhysics, SurfaceMap, build, gravity_specific_force, trim_CL
 from sitl.bridge.json_physics import ServoFrame
 from sitl.plants.point_mass import GliderParams
+from test_arduplane import assert_esc_kept_the_stream_rate
 
 NEUTRAL = (1500,) * 16
 
@@ -157,10 +157,7 @@ def test_sitl_run_flies_the_companion_on_arduplane_on_the_json_albatross(ardupla
     assert "home at sea level" in report["link"]["bring_up"]
     companion_log = (out / "companion.log").read_text()
     assert "streams at 50 Hz by SET_MESSAGE_INTERVAL" in companion_log
-    # the ESC runs at the stream's rate: ArduPlane is not in lockstep with the companion, so a
-    # frame late on a loaded machine may cost a catch-up step, but never a re-sync
-    summary = dict(re.findall(r"(\w+)=(\S+)", companion_log.split("companion summary:")[-1]))
-    assert int(summary["esc_resyncs"]) == 0 and int(summary["catch_up_steps"]) <= 0.02 * int(summary["setpoints"]), summary
+    assert_esc_kept_the_stream_rate(report["companion_summary"])
     # heights from ArduPlane's telemetry (home at sea level) within the physics' own
     lo, hi = report["metrics"]["z_range"]
     assert 10.0 < lo < hi < 32.0, (lo, hi)
