@@ -20,7 +20,7 @@ from typing import Any
 from companion.cycle_esc import CycleEscSettings
 from companion.esc import AugmentedESC, ClassicESC
 from companion.objective import OBJECTIVES, UniformDisturbance
-from companion.loiter_law import LoiterLawParams
+from companion.loiter_law import LiftModel, LoiterLawParams
 from companion.soaring import ADAPTABLE, FORMS, AdaptationSettings, MarginObjective, ShearSettings, SoaringController, WindSettings
 from companion.soaring_law import BankLawParams, heading_to_wind
 from companion.wind_rate import WindRateEstimator
@@ -104,6 +104,25 @@ SOAR_SCHEMA = {
                                doc="loop phase before the lowest point flown on that profile, rad"),
         "bottom_max_m": Field(float, default=0.0, minimum=0.0,
                               doc="the profile's bottom is never above this height, m (0: no ceiling)"),
+        "bottom_lift_share": Field(float, default=0.0, minimum=0.0, maximum=1.0,
+                                   doc="> 0: the profile brakes at this share of the lift above 1 g the wing gives at "
+                                       "the present airspeed (within 0.1-1 g) instead of bottom_pullout_g; needs lift"),
+        "bottom_inversion_mix": Field(float, default=0.0, minimum=0.0, maximum=1.0,
+                                      doc="share of the bank that asks the lift for the profile's vertical "
+                                          "acceleration, blended in the profile's window (0: none); needs lift"),
+        "bottom_vz_gain": Field(float, default=2.0, minimum=0.0,
+                                doc="that acceleration's gain on the vertical-speed error, 1/s"),
+        "lift": {
+            "one_g_airspeed": Field(float, default=0.0, minimum=0.0,
+                                    doc="the airspeed at which the vehicle's held CL carries its weight, wings "
+                                        "level, m/s (the albatross at CL 1.5: 11.81; 0: no lift model)"),
+            "unload_above_mps": Field(float, default=0.0, minimum=0.0,
+                                      doc="the vehicle's CL schedule unloads the wing above this airspeed (0: never)"),
+            "unload_per_mps": Field(float, default=0.0, minimum=0.0,
+                                    doc="the schedule's CL lost per m/s above it, as a share of the held CL"),
+            "unload_min": Field(float, default=1.0, minimum=0.0, maximum=1.0,
+                                doc="the schedule's least CL, as a share of the held CL"),
+        },
     },
     "law": {
         "kz": Field(float, doc="bank per metre above zc, rad/m"),
@@ -194,6 +213,10 @@ def validate_controller(data: dict[str, Any], source: str | None = None, prefix:
             if lo["bank_min"] > lo["bank_max"]:
                 raise ConfigError(f"{prefix}soar.loiter.bank_min", f"{lo['bank_min']} is above bank_max "
                                   f"{lo['bank_max']}", source)
+            for key in ("bottom_lift_share", "bottom_inversion_mix"):
+                if lo[key] > 0.0 and lo["lift"]["one_g_airspeed"] == 0.0:
+                    raise ConfigError(f"{prefix}soar.loiter.lift.one_g_airspeed",
+                                      f"missing: soar.loiter.{key} needs the vehicle's lift model", source)
             if out["soar"]["adaptation"]["enabled"] and out["soar"]["adaptation"]["parameters"] not in ([], ["zc"]):
                 raise ConfigError(f"{prefix}soar.adaptation.parameters",
                                   "the loiter law adapts zc only (its mid height)", source)
@@ -244,7 +267,10 @@ def build_soaring(section: dict[str, Any]) -> SoaringController:
                                         MarginObjective(ad["safe_airspeed"], ad["airspeed_weight"], ad["energy_weight"]),
                                         ad["warmup_cycles"])
     cyc = section["cycles"]
-    loiter = LoiterLawParams(**section["loiter"]) if section["form"] == "loiter" else None
+    loiter = None
+    if section["form"] == "loiter":
+        lift = section["loiter"]["lift"]
+        loiter = LoiterLawParams(**dict(section["loiter"], lift=LiftModel(**lift) if lift["one_g_airspeed"] > 0 else None))
     return SoaringController(law, shear, adaptation, cyc["hysteresis_m"], cyc["max_period_s"],
                              WindSettings(section["wind"]["source"], section["wind"]["direction_tau_s"]), loiter)
 

@@ -36,6 +36,16 @@ high or fast followed it down to a bottom well above the shear layer (a turn tha
 energy) or too steeply into the sea; this reference depends on the height still to go.
 The ceiling keeps the bottom low when the shear locator's height wanders up in turbulence.
 
+``bottom_lift_share`` (> 0) makes that deceleration what the wing can give at the present
+airspeed instead of a constant: a = clip(share (n(V) - 1), 0.1, 1.0) g, with n(V) the load
+factor the held CL gives with the wings level (``LiftModel``: (V / V_1g)^2, unloaded above
+a speed as the vehicle's CL schedule does). A glider that comes over the top slow can brake
+its dive by little, so it is asked to dive less steeply from higher up; a fast one may dive
+later. ``bottom_inversion_mix`` (> 0) also blends, in the same window, the bank that asks
+the lift for the vertical acceleration the profile needs, a g + k_v (v_z,ref - v_z):
+cos(phi) = (1 + a_req / g) / (n(V) cos(gamma)). Where the path-angle loop answers a gust's
+lift only once the path angle has moved, this reads the airspeed the gust changed at once.
+
 Pure: ``loiter_bank`` is a function of one measured state; ``PathAngleRate`` is the one
 piece of state (a filtered derivative of the path angle).
 """
@@ -49,6 +59,35 @@ from companion.objective import total_energy
 from companion.soaring_law import wrap
 
 G = 9.80665
+
+
+@dataclass(frozen=True)
+class LiftModel:
+    """The load factor the vehicle's wing gives at an airspeed, wings level, at its held CL.
+
+    n(V) = (V / one_g_airspeed)^2 f(V): ``one_g_airspeed`` is the airspeed at which the held
+    CL carries the weight (the albatross at CL 1.5: 11.8 m/s); f unloads the wing above
+    ``unload_above_mps`` as the vehicle's CL schedule does, f = clip(1 - unload_per_mps
+    (V - unload_above_mps), unload_min, 1), the schedule's CL over the held one (0: held).
+    """
+
+    one_g_airspeed: float
+    unload_above_mps: float = 0.0
+    unload_per_mps: float = 0.0
+    unload_min: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.one_g_airspeed > 0.0:
+            raise ValueError(f"lift model one_g_airspeed must be > 0 m/s, got {self.one_g_airspeed!r}")
+
+    def load_factor(self, V: float) -> float:
+        share = 1.0
+        if self.unload_above_mps > 0.0 and V > self.unload_above_mps:
+            share = max(self.unload_min, 1.0 - self.unload_per_mps * (V - self.unload_above_mps))
+        return (V / self.one_g_airspeed) ** 2 * share
+
+
+LIFT_PULLOUT_G = (0.1, 1.0)  # the bounds of the lift-share deceleration, g
 
 
 @dataclass(frozen=True)
@@ -71,12 +110,18 @@ class LoiterLawParams:
     bottom_pullout_g: float = 0.0  # a: the dive's planned vertical deceleration, g (0: no bottom profile)
     bottom_window: float = 0.0     # rad of loop phase before the lowest point that the profile flies
     bottom_max_m: float = 0.0      # the profile's bottom is never above this height (0: no ceiling)
+    bottom_lift_share: float = 0.0     # > 0: the deceleration is this share of the lift above 1 g at V
+    bottom_inversion_mix: float = 0.0  # share of the lift-inversion bank blended in the window (0: none)
+    bottom_vz_gain: float = 2.0        # k_v of the inversion, 1/s
+    lift: LiftModel | None = None      # needed by the two above
 
     def __post_init__(self) -> None:
         if self.turn not in (1, -1):
             raise ValueError(f"loiter turn must be 1 (left) or -1 (right), got {self.turn!r}")
         if not 0.0 <= self.bank_min <= self.bank_max:
             raise ValueError(f"loiter bank_min {self.bank_min} must be in [0, bank_max {self.bank_max}]")
+        if (self.bottom_lift_share > 0.0 or self.bottom_inversion_mix > 0.0) and self.lift is None:
+            raise ValueError("loiter bottom_lift_share and bottom_inversion_mix need the vehicle's lift model")
 
 
 def loop_phase(p: LoiterLawParams, psi_w: float) -> float:
@@ -95,14 +140,33 @@ def loiter_bank(p: LoiterLawParams, z_mid: float, z: float, V: float, gamma: flo
         amplitude = max(0.0, min(amplitude, reachable - z_mid))
     z_ref = z_mid - amplitude * math.cos(theta)
     gamma_ref = p.climb_angle * (amplitude / p.amplitude_m) * math.sin(theta) + p.kz * (z_ref - z)
-    if p.bottom_pullout_g > 0.0 and -p.bottom_window <= theta <= 0.0:
+    in_window = p.bottom_pullout_g > 0.0 and -p.bottom_window <= theta <= 0.0
+    if in_window:
         bottom = z_mid - p.amplitude_m
         if p.bottom_max_m > 0.0:
             bottom = min(bottom, p.bottom_max_m)
-        gamma_ref = bottom_path_angle(p.bottom_pullout_g, z - bottom, V)
+        pullout_g = p.bottom_pullout_g
+        if p.bottom_lift_share > 0.0:
+            low, high = LIFT_PULLOUT_G
+            pullout_g = max(low, min(high, p.bottom_lift_share * (p.lift.load_factor(V) - 1.0)))
+        gamma_ref = bottom_path_angle(pullout_g, z - bottom, V)
     gamma_ref = max(-p.max_path_angle, min(p.max_path_angle, gamma_ref))
     magnitude = p.bank_mid + p.k_gamma * (gamma - gamma_ref) + p.k_gamma_rate * gamma_rate
-    return p.turn * max(p.bank_min, min(p.bank_max, magnitude))
+    magnitude = max(p.bank_min, min(p.bank_max, magnitude))
+    if in_window and p.bottom_inversion_mix > 0.0:
+        inverted = lift_inversion_bank(p, pullout_g, z - bottom, V, gamma)
+        magnitude = p.bottom_inversion_mix * inverted + (1.0 - p.bottom_inversion_mix) * magnitude
+    return p.turn * magnitude
+
+
+def lift_inversion_bank(p: LoiterLawParams, pullout_g: float, height_to_go: float, V: float, gamma: float) -> float:
+    """|phi| (rad) whose lift's vertical part gives the braking profile's vertical acceleration,
+    a g (up while above the bottom) + k_v (v_z,ref - v_z), v_z,ref limited to the path-angle limit."""
+    limit = V * math.sin(p.max_path_angle)
+    v_z_ref = max(-limit, min(limit, V * math.sin(bottom_path_angle(pullout_g, height_to_go, V))))
+    up = pullout_g * G * (1.0 if height_to_go > 0.0 else -1.0) + p.bottom_vz_gain * (v_z_ref - V * math.sin(gamma))
+    cos_bank = (1.0 + up / G) / (p.lift.load_factor(V) * max(0.2, math.cos(gamma)))
+    return math.acos(max(math.cos(p.bank_max), min(math.cos(p.bank_min), cos_bank)))
 
 
 def bottom_path_angle(pullout_g: float, height_to_go: float, V: float) -> float:

@@ -11,7 +11,7 @@ import pytest
 
 from companion.config import load_config
 from companion.controllers import build_controller
-from companion.loiter_law import G, LoiterLawParams, PathAngleRate, bottom_path_angle, loiter_bank, loop_phase
+from companion.loiter_law import G, LiftModel, LoiterLawParams, PathAngleRate, bottom_path_angle, loiter_bank, loop_phase
 from companion.soaring import SoaringController
 
 LOOP = LoiterLawParams(amplitude_m=5.0, bottom_heading=0.0, climb_angle=0.3, kz=0.05, max_path_angle=0.5,
@@ -92,6 +92,66 @@ def test_the_bottom_profile_brakes_the_dive_onto_the_loop_bottom():
     assert loiter_bank(profiled, 10.0, 3.0, 14.0, 0.0, 0.0, -0.25) < wide.bank_mid
 
 
+ALBATROSS = LiftModel(one_g_airspeed=11.8, unload_above_mps=18.75, unload_per_mps=0.1, unload_min=0.3)
+
+
+def test_the_lift_model_is_the_held_cl_unloaded_above_a_speed():
+    assert ALBATROSS.load_factor(11.8) == pytest.approx(1.0)
+    assert ALBATROSS.load_factor(16.0) == pytest.approx((16.0 / 11.8) ** 2)
+    assert ALBATROSS.load_factor(20.0) == pytest.approx((20.0 / 11.8) ** 2 * (1 - 0.1 * 1.25))
+    assert ALBATROSS.load_factor(40.0) == pytest.approx((40.0 / 11.8) ** 2 * 0.3)  # the schedule's least CL
+    assert LiftModel(11.8).load_factor(40.0) == pytest.approx((40.0 / 11.8) ** 2)  # no schedule: held
+    with pytest.raises(ValueError, match="one_g_airspeed"):
+        LiftModel(0.0)
+    with pytest.raises(ValueError, match="lift model"):
+        dataclasses.replace(LOOP, bottom_inversion_mix=0.5)
+
+
+def test_the_lift_share_brakes_a_slow_dive_gently_and_a_fast_one_harder():
+    wide = dataclasses.replace(LOOP, bank_min=0.0, bank_max=1.5, max_path_angle=1.2, bottom_pullout_g=0.5,
+                               bottom_window=1.0)
+    shared = dataclasses.replace(wide, bottom_lift_share=0.5, lift=ALBATROSS)
+    for V in (13.0, 16.0, 19.0):
+        a = max(0.1, min(1.0, 0.5 * (ALBATROSS.load_factor(V) - 1.0)))
+        expected = wide.bank_mid + wide.k_gamma * (0.0 - bottom_path_angle(a, 2.0, V))
+        assert loiter_bank(shared, 8.0, 5.0, V, 0.0, 0.0, -0.25) == pytest.approx(expected)
+    # slow (n 1.2 at 13 m/s): a 0.1 g plan asks a shallower dive, less bank, than the fixed 0.5 g
+    assert loiter_bank(shared, 8.0, 5.0, 13.0, 0.0, 0.0, -0.25) < loiter_bank(wide, 8.0, 5.0, 13.0, 0.0, 0.0, -0.25)
+    # fast (n 2.5 at 19 m/s): a 0.75 g plan lets it dive later, steeper
+    assert loiter_bank(shared, 8.0, 5.0, 19.0, 0.0, 0.0, -0.25) > loiter_bank(wide, 8.0, 5.0, 19.0, 0.0, 0.0, -0.25)
+    # outside the window nothing changes
+    assert loiter_bank(shared, 8.0, 9.0, 16.0, 0.1, 0.0, 2.0) == loiter_bank(wide, 8.0, 9.0, 16.0, 0.1, 0.0, 2.0)
+
+
+def test_the_lift_inversion_banks_for_the_vertical_acceleration_the_profile_needs():
+    wide = dataclasses.replace(LOOP, bank_min=0.0, bank_max=1.5, max_path_angle=1.2, bottom_pullout_g=0.5,
+                               bottom_window=1.0, lift=ALBATROSS)
+    inverted = dataclasses.replace(wide, bottom_inversion_mix=1.0, bottom_vz_gain=2.0)
+    # on the profile (v_z its reference, 2 m above the bottom): the lift's vertical part is 1.5 g
+    V = 16.0
+    gamma = bottom_path_angle(0.5, 2.0, V)
+    bank = loiter_bank(inverted, 8.0, 5.0, V, gamma, 0.0, -0.25)
+    assert ALBATROSS.load_factor(V) * math.cos(bank) * math.cos(gamma) == pytest.approx(1.5)
+    # falling faster than the profile asks: more lift upwards, less bank
+    assert loiter_bank(inverted, 8.0, 5.0, V, gamma - 0.1, 0.0, -0.25) < bank
+    # a gust that takes 2 m/s of airspeed takes lift: the bank falls at once to keep it
+    assert loiter_bank(inverted, 8.0, 5.0, V - 2.0, gamma, 0.0, -0.25) < bank
+    # half the mix is half way between the path-angle loop's bank and the inversion's
+    half = dataclasses.replace(inverted, bottom_inversion_mix=0.5)
+    assert loiter_bank(half, 8.0, 5.0, V, gamma, 0.0, -0.25) == pytest.approx(
+        0.5 * bank + 0.5 * loiter_bank(wide, 8.0, 5.0, V, gamma, 0.0, -0.25))
+    # too slow to brake with any bank: wings level (bank_min)
+    assert loiter_bank(inverted, 8.0, 5.0, 11.0, -0.5, 0.0, -0.25) == pytest.approx(inverted.bank_min)
+
+
+def test_the_lift_preset_is_the_loiter_loop_with_the_albatross_lift():
+    plain = build_controller(load_config(preset="soar-loiter"), 0.02).loiter
+    lift = build_controller(load_config(preset="soar-loiter-lift"), 0.02).loiter
+    assert dataclasses.replace(lift, bottom_lift_share=0.0, bottom_inversion_mix=0.0, lift=None) == plain
+    # the albatross (8.5 kg, 0.65 m^2) at CL 1.5 at sea level carries its weight at 11.81 m/s
+    assert lift.lift.load_factor(16.0) == pytest.approx(0.5 * 1.225 * 16.0 ** 2 * 0.65 * 1.5 / (8.5 * G), rel=1e-4)
+
+
 def test_the_path_angle_rate_is_a_filtered_derivative():
     rate = PathAngleRate(0.1)
     values = [rate.update(k * 0.02, 0.5 * k * 0.02) for k in range(100)]
@@ -104,7 +164,7 @@ def test_the_loiter_preset_builds_the_loiter_law_from_its_keys():
     config = load_config(preset="soar-loiter")
     controller = build_controller(config, 0.02)
     assert isinstance(controller, SoaringController) and controller.form == "loiter"
-    assert controller.loiter == LoiterLawParams(**config["soar"]["loiter"])
+    assert controller.loiter == LoiterLawParams(**dict(config["soar"]["loiter"], lift=None))  # no lift model
     assert controller.components["zc"] == config["soar"]["law"]["zc"]
 
 

@@ -7,7 +7,7 @@
 # numbers identically (the MAVLink edge's units and rounding) and in turbulence a small
 # difference grows into a different flight, so they agree in share, not flight by flight.
 #   python -m sitl campaign light-mavlink --out out/campaign/light-mavlink
-description: the light-turbulence bar over MAVLink, both soaring laws, 20 seeds, JSBSim W0 7.8
+description: the light-turbulence bar over MAVLink, both soaring laws and the loiter's lift-planned pull-out, 20 seeds, JSBSim W0 7.8
 base: default
 mode: mavlink
 timeout_s: 900
@@ -17,6 +17,7 @@ axes:
     values:
       - {label: soar, set: {companion.preset: soar}}
       - {label: soar-loiter, set: {companion.preset: soar-loiter}}
+      - {label: soar-loiter-lift, set: {companion.preset: soar-loiter-lift}}
 samples:
   count: 20
   seed: 1

@@ -1,0 +1,24 @@
+# The loiter law `soar-loiter` with its dive's pull-out planned on the lift the wing has
+# (companion/loiter_law.py): in the bottom profile's window the braking deceleration is half
+# the lift above 1 g the held CL gives at the present airspeed (0.1-1 g, against the fixed
+# 0.5 g), and half the bank is the one that asks that lift for the profile's vertical
+# acceleration directly. A glider that comes over the top slow starts braking higher; a
+# gust that changes the airspeed changes the bank at once.
+#
+# It needs the vehicle's lift: the JSBSim albatross (8.5 kg, 0.65 m^2, CL 1.5, sea level)
+# carries its weight at 11.81 m/s, and the soaring scenarios' CL schedule (the bridge's
+# plant.CL_schedule, sitl/bridge/default.yaml) unloads it above 18.75 m/s by 0.1473 of CL
+# per m/s (0.0982 of 1.5), to at least 0.4268 (0.2845 of 1.5). Another airframe needs its own.
+#
+# PICKED BY HAND OFFLINE, and labelled so: the share 0.5, the mix 0.5 and the gain 2 /s
+# were picked among six variants on 40 light-turbulence flights of the offline `default`
+# flight (turbulence seeds 1-40), the loop's other numbers unchanged; three of them were
+# then flown on 200 other seeds (101-300) and this one on 200 more (301-500) that nothing
+# was picked on. Measured: `python -m sitl campaign loiter-lift-pullout` (README).
+preset: soar-loiter
+soar:
+  loiter:
+    bottom_lift_share: 0.5
+    bottom_inversion_mix: 0.5
+    bottom_vz_gain: 2.0
+    lift: {one_g_airspeed: 11.8145, unload_above_mps: 18.7475, unload_per_mps: 0.0982, unload_min: 0.28453}
