@@ -14,7 +14,9 @@
 # were picked among six variants on 40 light-turbulence flights of the offline `default`
 # flight (turbulence seeds 1-40), the loop's other numbers unchanged; three of them were
 # then flown on 200 other seeds (101-300) and this one on 200 more (301-500) that nothing
-# was picked on. Measured: `python -m sitl campaign loiter-lift-pullout` (README).
+# was picked on. Measured where nothing was picked, it is NO BETTER than `soar-loiter`:
+# `python -m sitl campaign loiter-lift-pullout` 77 of 200 sustain with each, and over
+# MAVLink (`light-mavlink`) 11 of 20 with each (README "Real air and real sensors").
 preset: soar-loiter
 soar:
   loiter:
