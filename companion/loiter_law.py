@@ -165,7 +165,7 @@ def lift_inversion_bank(p: LoiterLawParams, pullout_g: float, height_to_go: floa
     limit = V * math.sin(p.max_path_angle)
     v_z_ref = max(-limit, min(limit, V * math.sin(bottom_path_angle(pullout_g, height_to_go, V))))
     up = pullout_g * G * (1.0 if height_to_go > 0.0 else -1.0) + p.bottom_vz_gain * (v_z_ref - V * math.sin(gamma))
-    cos_bank = (1.0 + up / G) / (p.lift.load_factor(V) * max(0.2, math.cos(gamma)))
+    cos_bank = (1.0 + up / G) / (max(0.05, p.lift.load_factor(V)) * max(0.2, math.cos(gamma)))  # V 0: no lift
     return math.acos(max(math.cos(p.bank_max), min(math.cos(p.bank_min), cos_bank)))
 
 

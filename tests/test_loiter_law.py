@@ -142,6 +142,7 @@ def test_the_lift_inversion_banks_for_the_vertical_acceleration_the_profile_need
         0.5 * bank + 0.5 * loiter_bank(wide, 8.0, 5.0, V, gamma, 0.0, -0.25))
     # too slow to brake with any bank: wings level (bank_min)
     assert loiter_bank(inverted, 8.0, 5.0, 11.0, -0.5, 0.0, -0.25) == pytest.approx(inverted.bank_min)
+    assert loiter_bank(inverted, 8.0, 5.0, 0.0, 0.0, 0.0, -0.25) == pytest.approx(inverted.bank_min)  # no airspeed
 
 
 def test_the_lift_preset_is_the_loiter_loop_with_the_albatross_lift():

@@ -10,11 +10,11 @@
 # plant.CL_schedule, sitl/bridge/default.yaml) unloads it above 18.75 m/s by 0.1473 of CL
 # per m/s (0.0982 of 1.5), to at least 0.4268 (0.2845 of 1.5). Another airframe needs its own.
 #
-# PICKED BY HAND OFFLINE, and labelled so: the share 0.5, the mix 0.5 and the gain 2 /s
-# were picked among six variants on 40 light-turbulence flights of the offline `default`
-# flight (turbulence seeds 1-40), the loop's other numbers unchanged; three of them were
-# then flown on 200 other seeds (101-300) and this one on 200 more (301-500) that nothing
-# was picked on. Measured where nothing was picked, it is NO BETTER than `soar-loiter`:
+# PICKED BY HAND OFFLINE, and labelled so: the mix 0.5 and the gain 2 /s among ten variants,
+# the share 0.5 among two, on 40 light-turbulence flights of the offline `default` flight
+# (turbulence seeds 1-40), the loop's other numbers unchanged; each alone and the two
+# together were then flown on 200 other seeds (101-300), where the pair was picked, and the
+# pair on 200 more (301-500). Measured where nothing was picked, it is NO BETTER than `soar-loiter`:
 # `python -m sitl campaign loiter-lift-pullout` 77 of 200 sustain with each, and over
 # MAVLink (`light-mavlink`) 11 of 20 with each (README "Real air and real sensors").
 preset: soar-loiter
