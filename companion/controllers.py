@@ -21,6 +21,7 @@ from companion.cycle_esc import CycleEscSettings
 from companion.esc import AugmentedESC, ClassicESC
 from companion.objective import OBJECTIVES, UniformDisturbance
 from companion.loiter_law import LiftModel, LoiterLawParams
+from companion.pitch import PITCH_SCHEMA, schedule_from_config
 from companion.soaring import ADAPTABLE, FORMS, AdaptationSettings, MarginObjective, ShearSettings, SoaringController, WindSettings
 from companion.soaring_law import BankLawParams, heading_to_wind
 from companion.wind_rate import WindRateEstimator
@@ -116,12 +117,8 @@ SOAR_SCHEMA = {
             "one_g_airspeed": Field(float, default=0.0, minimum=0.0,
                                     doc="the airspeed at which the vehicle's held CL carries its weight, wings "
                                         "level, m/s (the albatross at CL 1.5: 11.81; 0: no lift model)"),
-            "unload_above_mps": Field(float, default=0.0, minimum=0.0,
-                                      doc="the vehicle's CL schedule unloads the wing above this airspeed (0: never)"),
-            "unload_per_mps": Field(float, default=0.0, minimum=0.0,
-                                    doc="the schedule's CL lost per m/s above it, as a share of the held CL"),
-            "unload_min": Field(float, default=1.0, minimum=0.0, maximum=1.0,
-                                doc="the schedule's least CL, as a share of the held CL"),
+            "CL": Field(float, default=1.5, minimum=0.05, maximum=3.0, doc="the lift coefficient the vehicle holds"),
+            "schedule": PITCH_SCHEMA["schedule"],  # the vehicle's CL schedule, as the pitch setpoint knows it
         },
     },
     "law": {
@@ -270,7 +267,9 @@ def build_soaring(section: dict[str, Any]) -> SoaringController:
     loiter = None
     if section["form"] == "loiter":
         lift = section["loiter"]["lift"]
-        loiter = LoiterLawParams(**dict(section["loiter"], lift=LiftModel(**lift) if lift["one_g_airspeed"] > 0 else None))
+        model = LiftModel(lift["one_g_airspeed"], lift["CL"], schedule_from_config(lift["schedule"])) \
+            if lift["one_g_airspeed"] > 0 else None
+        loiter = LoiterLawParams(**dict(section["loiter"], lift=model))
     return SoaringController(law, shear, adaptation, cyc["hysteresis_m"], cyc["max_period_s"],
                              WindSettings(section["wind"]["source"], section["wind"]["direction_tau_s"]), loiter)
 

@@ -39,7 +39,7 @@ The ceiling keeps the bottom low when the shear locator's height wanders up in t
 ``bottom_lift_share`` (> 0) makes that deceleration what the wing can give at the present
 airspeed instead of a constant: a = clip(share (n(V) - 1), 0.1, 1.0) g, with n(V) the load
 factor the held CL gives with the wings level (``LiftModel``: (V / V_1g)^2, unloaded above
-a speed as the vehicle's CL schedule does). A glider that comes over the top slow can brake
+a speed by the vehicle's CL schedule). A glider that comes over the top slow can brake
 its dive by little, so it is asked to dive less steeply from higher up; a fast one may dive
 later. ``bottom_inversion_mix`` (> 0) also blends, in the same window, the bank that asks
 the lift for the vertical acceleration the profile needs, a g + k_v (v_z,ref - v_z):
@@ -56,6 +56,7 @@ import math
 from dataclasses import dataclass
 
 from companion.objective import total_energy
+from companion.pitch import scheduled_CL
 from companion.soaring_law import wrap
 
 G = 9.80665
@@ -63,28 +64,23 @@ G = 9.80665
 
 @dataclass(frozen=True)
 class LiftModel:
-    """The load factor the vehicle's wing gives at an airspeed, wings level, at its held CL.
+    """The load factor the vehicle's wing gives at an airspeed, wings level, at its CL target.
 
-    n(V) = (V / one_g_airspeed)^2 f(V): ``one_g_airspeed`` is the airspeed at which the held
-    CL carries the weight (the albatross at CL 1.5: 11.8 m/s); f unloads the wing above
-    ``unload_above_mps`` as the vehicle's CL schedule does, f = clip(1 - unload_per_mps
-    (V - unload_above_mps), unload_min, 1), the schedule's CL over the held one (0: held).
+    n(V) = (V / one_g_airspeed)^2 CL(V) / CL: ``one_g_airspeed`` is the airspeed at which the
+    held ``CL`` carries the weight (the albatross at CL 1.5: 11.8 m/s); CL(V) is the vehicle's
+    schedule (``companion.pitch.scheduled_CL``: held, or unloaded above a speed).
     """
 
     one_g_airspeed: float
-    unload_above_mps: float = 0.0
-    unload_per_mps: float = 0.0
-    unload_min: float = 1.0
+    CL: float = 1.5
+    schedule: tuple[float, float, float] | None = None  # slope, above_mps, CL_min
 
     def __post_init__(self) -> None:
         if not self.one_g_airspeed > 0.0:
             raise ValueError(f"lift model one_g_airspeed must be > 0 m/s, got {self.one_g_airspeed!r}")
 
     def load_factor(self, V: float) -> float:
-        share = 1.0
-        if self.unload_above_mps > 0.0 and V > self.unload_above_mps:
-            share = max(self.unload_min, 1.0 - self.unload_per_mps * (V - self.unload_above_mps))
-        return (V / self.one_g_airspeed) ** 2 * share
+        return (V / self.one_g_airspeed) ** 2 * scheduled_CL(self.CL, self.schedule, V) / self.CL
 
 
 LIFT_PULLOUT_G = (0.1, 1.0)  # the bounds of the lift-share deceleration, g

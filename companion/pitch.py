@@ -56,6 +56,19 @@ PITCH_SCHEMA = {
 SETPOINT_SCHEMA = {"pitch": PITCH_SCHEMA}
 
 
+def schedule_from_config(cfg: dict[str, Any]) -> tuple[float, float, float] | None:
+    """(slope, above_mps, CL_min) of a ``schedule`` section, None when it is off."""
+    return (cfg["slope"], cfg["above_mps"], cfg["CL_min"]) if cfg["enabled"] else None
+
+
+def scheduled_CL(CL: float, schedule: tuple[float, float, float] | None, V: float) -> float:
+    """The vehicle's CL target at airspeed V: ``CL`` held, unloaded above ``above_mps`` by the schedule."""
+    if schedule is None:
+        return CL
+    slope, above, CL_min = schedule
+    return max(min(CL_min, CL), min(CL, CL - slope * (V - above)))
+
+
 def pitch_for_alpha(gamma: float, alpha: float, phi: float) -> float:
     """The pitch (rad) that gives angle of attack ``alpha`` on path angle ``gamma`` at bank ``phi`` (no sideslip)."""
     a = math.cos(alpha)
@@ -98,16 +111,11 @@ class PitchSetpoint:
         """None when the option is off (the roll-only contract)."""
         if not cfg["enabled"]:
             return None
-        s = cfg["schedule"]
         return cls(cfg["CL"], cfg["CL_alpha"], math.radians(cfg["alpha_zero_lift_deg"]), math.radians(cfg["min_deg"]),
-                   math.radians(cfg["max_deg"]), (s["slope"], s["above_mps"], s["CL_min"]) if s["enabled"] else None)
+                   math.radians(cfg["max_deg"]), schedule_from_config(cfg["schedule"]))
 
     def CL_target(self, V: float) -> float:
-        if self.schedule is None:
-            return self.CL
-        slope, above, CL_min = self.schedule
-        CL = self.CL - slope * (V - above)
-        return max(min(CL_min, self.CL), min(self.CL, CL))
+        return scheduled_CL(self.CL, self.schedule, V)
 
     def alpha_target(self, V: float) -> float:
         return self.alpha_zero_lift + self.CL_target(V) / self.CL_alpha

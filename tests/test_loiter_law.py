@@ -92,7 +92,7 @@ def test_the_bottom_profile_brakes_the_dive_onto_the_loop_bottom():
     assert loiter_bank(profiled, 10.0, 3.0, 14.0, 0.0, 0.0, -0.25) < wide.bank_mid
 
 
-ALBATROSS = LiftModel(one_g_airspeed=11.8, unload_above_mps=18.75, unload_per_mps=0.1, unload_min=0.3)
+ALBATROSS = LiftModel(one_g_airspeed=11.8, CL=1.5, schedule=(0.15, 18.75, 0.45))  # -0.1 and 0.3 of the CL
 
 
 def test_the_lift_model_is_the_held_cl_unloaded_above_a_speed():

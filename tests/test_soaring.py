@@ -153,7 +153,7 @@ def test_without_a_located_shear_the_configured_zc_is_flown():
     ("soar-loiter", {"soar": {"loiter": {"bottom_window": 4.0}}}, "soar.loiter.bottom_window"),
     ("soar-loiter", {"soar": {"loiter": {"bank_min": 1.2, "bank_max": 1.0}}}, "soar.loiter.bank_min"),
     ("soar-loiter", {"soar": {"loiter": {"bottom_lift_share": 0.5}}}, "soar.loiter.lift.one_g_airspeed"),
-    ("soar-loiter-lift", {"soar": {"loiter": {"lift": {"unload_min": 2.0}}}}, "soar.loiter.lift.unload_min"),
+    ("soar-loiter-lift", {"soar": {"loiter": {"lift": {"schedule": {"slope": -1.0}}}}}, "soar.loiter.lift.schedule.slope"),
     ("soar-loiter", {"soar": {"adaptation": {"enabled": True, "parameters": ["psi_t"], "amplitude": [0.1],
                                              "gain": [0.1], "lower": [0.0], "upper": [4.0], "max_step": [0.1]}}},
      "soar.adaptation.parameters"),  # the loiter law adapts zc only

@@ -8,7 +8,8 @@
 # It needs the vehicle's lift: the JSBSim albatross (8.5 kg, 0.65 m^2, CL 1.5, sea level)
 # carries its weight at 11.81 m/s, and the soaring scenarios' CL schedule (the bridge's
 # plant.CL_schedule, sitl/bridge/default.yaml) unloads it above 18.75 m/s by 0.1473 of CL
-# per m/s (0.0982 of 1.5), to at least 0.4268 (0.2845 of 1.5). Another airframe needs its own.
+# per m/s, to at least 0.4268 (the schedule's defaults, as for setpoint.pitch.schedule).
+# Another airframe needs its own.
 #
 # PICKED BY HAND OFFLINE, and labelled so: the mix 0.5 and the gain 2 /s among ten variants,
 # the share 0.5 among two, on 40 light-turbulence flights of the offline `default` flight
@@ -23,4 +24,4 @@ soar:
     bottom_lift_share: 0.5
     bottom_inversion_mix: 0.5
     bottom_vz_gain: 2.0
-    lift: {one_g_airspeed: 11.8145, unload_above_mps: 18.7475, unload_per_mps: 0.0982, unload_min: 0.28453}
+    lift: {one_g_airspeed: 11.8145, CL: 1.5, schedule: {enabled: true}}  # the schedule's defaults are the bridge's
