@@ -107,8 +107,7 @@ def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_bi
     finally:
         summary = pair.stop()
     assert "released" in " ".join(pair.notes) and "end=stopped" in summary, (pair.notes, summary)
-    rate = float(summary.split("rate=")[1].split("x_")[0])
-    assert rate >= 2.0, summary  # the lockstep pair, tow included
+    # how fast the pair runs is a benchmark's figure (bench_arduplane_json: >= 2x), not this test's
     attitude = [m for m in read_messages(pair.workdir / "gcs.tlog", ("ATTITUDE",)) if m.time_boot_ms / 1e3 > v0]
     vt = [m.time_boot_ms / 1000.0 for m in attitude]
     roll = [m.roll for m in attitude]
