@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import io
 import os
+import json
 import socket
 import subprocess
 import sys
@@ -218,6 +219,13 @@ def test_a_six_task_campaign_on_a_local_cluster(six):
     progress = [ln for ln in done.stderr.splitlines() if ln.startswith("campaign:")]
     assert progress and progress[-1].startswith("campaign: 6/6 tasks, 4 failed") and "2 workers" in progress[-1]
     assert "6/6 tasks in the table" in done.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert [(p["wind_params.W0"], p["variant"], p["flights"], p["errors"]) for p in summary["points"]] == [
+        (w, v, 1, int(v != "ok")) for w in (7.8, 3.0) for v in ("ok", "crash", "slow")]
+    w0 = [p for p in summary["paired"] if p["axis"] == "wind_params.W0"]
+    assert w0 == [{"axis": "wind_params.W0", "first": 7.8, "second": 3.0, "samples": 1, "both": 0,
+                   "first_only": 0, "second_only": 0, "neither": 1}]  # the errored variants pair with nothing
+    assert "by grid point:" in done.stdout and "wind_params.W0=7.8, variant=ok: 0/1 sustained" in done.stdout
 
 
 def test_a_row_is_what_the_task_function_gives_in_this_process(six):

@@ -5,7 +5,9 @@ LocalCluster with one worker process per core (``--workers N``) runs the tasks; 
 ``--scheduler tcp://HOST:8786`` the same campaign goes to that cluster. DIR gets
 ``results.parquet`` and ``results.csv`` (one row per task, written as each finishes, parts in
 ``DIR/parts``), ``campaign.yaml`` (the file flown) and ``campaign.json`` (its fingerprint, for
-``--resume``), and the figures. Exit 0 when every task gave a row without an error, 1 when a
+``--resume``), the figures, and ``summary.json``: per grid point the flights that sustained,
+that stayed up and, of those, met the energy slope, and per axis its values' flights
+against each other's, sample by sample (``sitl.campaign.summary``; also printed). Exit 0 when every task gave a row without an error, 1 when a
 task failed (crashed, hung, timed out) or the run was interrupted, 2 for a bad campaign (the
 key named).
 """
@@ -34,7 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--every", type=int, default=None,
                         help="without a terminal: a progress line every N tasks (default: the file's progress_every)")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
-    parser.add_argument("--figures-only", action="store_true", help="draw the figures from DIR's table; fly nothing")
+    parser.add_argument("--figures-only", action="store_true",
+                        help="draw the figures and print the summary from DIR's table; fly nothing")
     parser.add_argument("--list", action="store_true", help="list the shipped campaigns and exit")
 
 
@@ -93,6 +96,36 @@ def make_figures(campaign, rows, out: Path) -> list[Path]:
     return paths
 
 
+def summarise(campaign, rows, out: Path) -> dict:
+    """Print the table's summary per grid point and, with samples, an axis's values' flights
+    against each other's, sample by sample (every pair of up to four values, else each against
+    the first); write it to DIR/summary.json."""
+    import itertools
+
+    from sitl.campaign.summary import group_summary, lines, paired
+
+    axes = [a.name for a in campaign.axes]
+    order = list(itertools.product(*[a.labels for a in campaign.axes])) if axes else None
+    points = group_summary(rows, axes, order)
+    pairs = []
+    if campaign.samples:
+        for a in campaign.axes:
+            match = [c for c in campaign.input_columns() if c != a.name]
+            among = itertools.combinations(a.labels, 2) if len(a.labels) <= 4 else [
+                (a.labels[0], v) for v in a.labels[1:]]
+            pairs += [{"axis": a.name, "first": u, "second": v, **paired(rows, a.name, u, v, match)}
+                      for u, v in among]
+    print("by grid point:")
+    for line in lines(points, axes):
+        print(line)
+    for p in pairs:
+        print(f"  {p['axis']}: {p['second']} against {p['first']}, {p['samples']} samples: {p['both']} sustain "
+              f"with both, {p['second_only']} with {p['second']} only, {p['first_only']} with {p['first']} only")
+    summary = {"points": points, "paired": pairs}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
+    return summary
+
+
 def prepare(campaign, out: Path, resume: bool) -> None:
     """Check DIR against the campaign (a different one, or results without --resume, exit 2)
     and write ``campaign.json`` and ``campaign.yaml``."""
@@ -146,6 +179,7 @@ def run(args: argparse.Namespace) -> int:
         rows = Table(out, table_columns).merge()
         for path in make_figures(campaign, rows, out):
             print(f"figure: {path}")
+        summarise(campaign, rows, out)
         return 0
     prepare(campaign, out, args.resume)
     table = Table(out, table_columns)
@@ -205,6 +239,7 @@ def _fly(campaign, tasks, done, table, out: Path, args) -> int:
           f"worker{'s' * (workers != 1)}{' (interrupted)' if interrupted else ''}", flush=True)
     for r in errors[:5]:
         print(f"  task {r['task']}: {r['error'][:300]}", flush=True)
+    summarise(campaign, rows, out)
     print(f"table:   {out / PARQUET} (and results.csv)")
     for path in figures:
         print(f"figure:  {path}")
