@@ -6,10 +6,10 @@ LocalCluster with one worker process per core (``--workers N``) runs the tasks; 
 ``results.parquet`` and ``results.csv`` (one row per task, written as each finishes, parts in
 ``DIR/parts``), ``campaign.yaml`` (the file flown) and ``campaign.json`` (its fingerprint, for
 ``--resume``), the figures, and ``summary.json``: per grid point the flights that sustained,
-that stayed up and, of those, met the energy slope, and per axis its values' flights
-against each other's, sample by sample (``sitl.campaign.summary``; also printed). Exit 0 when every task gave a row without an error, 1 when a
-task failed (crashed, hung, timed out) or the run was interrupted, 2 for a bad campaign (the
-key named).
+that stayed up and, of those, met the energy slope, and per axis its values' flights against
+each other's, sample by sample (``sitl.campaign.summary``; also printed). Exit 0 when every
+task gave a row without an error, 1 when a task failed (crashed, hung, timed out) or the run
+was interrupted, 2 for a bad campaign (the key named).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ flights that sustained, that were never ditched, and how many of those also met 
 slope. The last count separates the two ways a soaring flight fails: it met the sea, or it
 stayed up while its energy fell. ``paired`` compares two points sample by sample (the same
 seed flies the same turbulence at every point): how many samples sustain at one point only,
-the counts a McNemar test reads, since two shares of a few dozen chaotic flights can be
+the counts a McNemar test reads, since two shares of a few hundred chaotic flights can be
 equal while half their flights differ. Pure: rows in, dicts out.
 """
 
@@ -53,7 +53,7 @@ def paired(rows: Sequence[dict[str, Any]], axis: str, first: Any, second: Any,
            match: Sequence[str]) -> dict[str, int]:
     """Samples flown at both values of ``axis`` (alike in every ``match`` column: the other
     axes, the sample's seed and draws), and how many sustained at both, at ``first`` only, at
-    ``second`` only, and at neither. Flights that errored count at neither point."""
+    ``second`` only, and at neither. A sample whose flight errored at either value is left out."""
     def flown(value: Any) -> dict[tuple[Any, ...], bool]:
         return {tuple(repr(r.get(c)) for c in match): bool(r.get("sustained"))
                 for r in rows if r.get(axis) == value and not r.get("error")}
