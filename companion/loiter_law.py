@@ -142,26 +142,29 @@ def loiter_bank(p: LoiterLawParams, z_mid: float, z: float, V: float, gamma: flo
         if p.bottom_max_m > 0.0:
             bottom = min(bottom, p.bottom_max_m)
         pullout_g = p.bottom_pullout_g
+        n = p.lift.load_factor(V) if p.lift is not None else None
         if p.bottom_lift_share > 0.0:
             low, high = LIFT_PULLOUT_G
-            pullout_g = max(low, min(high, p.bottom_lift_share * (p.lift.load_factor(V) - 1.0)))
+            pullout_g = max(low, min(high, p.bottom_lift_share * (n - 1.0)))
         gamma_ref = bottom_path_angle(pullout_g, z - bottom, V)
     gamma_ref = max(-p.max_path_angle, min(p.max_path_angle, gamma_ref))
     magnitude = p.bank_mid + p.k_gamma * (gamma - gamma_ref) + p.k_gamma_rate * gamma_rate
     magnitude = max(p.bank_min, min(p.bank_max, magnitude))
     if in_window and p.bottom_inversion_mix > 0.0:
-        inverted = lift_inversion_bank(p, pullout_g, z - bottom, V, gamma)
+        inverted = lift_inversion_bank(p, pullout_g, z - bottom, V, gamma, n)
         magnitude = p.bottom_inversion_mix * inverted + (1.0 - p.bottom_inversion_mix) * magnitude
     return p.turn * magnitude
 
 
-def lift_inversion_bank(p: LoiterLawParams, pullout_g: float, height_to_go: float, V: float, gamma: float) -> float:
+def lift_inversion_bank(p: LoiterLawParams, pullout_g: float, height_to_go: float, V: float, gamma: float,
+                        load_factor: float) -> float:
     """|phi| (rad) whose lift's vertical part gives the braking profile's vertical acceleration,
-    a g (up while above the bottom) + k_v (v_z,ref - v_z), v_z,ref limited to the path-angle limit."""
+    a g (up while above the bottom) + k_v (v_z,ref - v_z), v_z,ref limited to the path-angle limit;
+    ``load_factor`` is the wing's at V, wings level (``LiftModel.load_factor``)."""
     limit = V * math.sin(p.max_path_angle)
     v_z_ref = max(-limit, min(limit, V * math.sin(bottom_path_angle(pullout_g, height_to_go, V))))
     up = pullout_g * G * (1.0 if height_to_go > 0.0 else -1.0) + p.bottom_vz_gain * (v_z_ref - V * math.sin(gamma))
-    cos_bank = (1.0 + up / G) / (max(0.05, p.lift.load_factor(V)) * max(0.2, math.cos(gamma)))  # V 0: no lift
+    cos_bank = (1.0 + up / G) / (max(0.05, load_factor) * max(0.2, math.cos(gamma)))  # V 0: no lift
     return math.acos(max(math.cos(p.bank_max), min(math.cos(p.bank_min), cos_bank)))
 
 

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from sitl.soar.turns import (Turn, alternation, energy_map, energy_regulation, map_text, share_at_or_above,
+from sitl.soar.turns import (Turn, alternation, end_slopes, energy_map, energy_regulation, map_text, share_at_or_above,
                              slope_floor, turns, window_slopes)
 
 
@@ -79,6 +79,16 @@ def _levels(levels, period_s: float = 6.0) -> list[Turn]:
     """Turns of 6 s whose mean energies are ``levels`` in order."""
     return [Turn(t_start=k * period_s, t_end=(k + 1) * period_s, z_bottom=3.0, e_start=a, e_end=a, e_mean=a)
             for k, a in enumerate(levels)]
+
+
+def test_end_slopes_fit_the_last_windows_that_leave_the_start_out():
+    t = np.arange(0.0, 600.0, 0.02)
+    e = 20.0 + 0.002 * t + np.where(t < 150.0, -0.05 * (150.0 - t), 0.0)  # a start transient, then a slow gain
+    ends = end_slopes(t, e, 200.0, 150.0)
+    assert list(ends) == [200.0, 300.0, 400.0]  # 500 s would reach back into the first 150 s
+    assert all(slope == pytest.approx(0.002, abs=1e-6) for slope in ends.values())
+    ends = end_slopes(t, e, 200.0, 100.0)
+    assert list(ends) == [200.0, 300.0, 400.0, 500.0] and ends[500.0] > 0.0025  # the transient shows in it
 
 
 def test_energy_regulation_tells_deadbeat_from_a_random_walk_and_an_alternation():

@@ -12,10 +12,12 @@ function every campaign row comes from. ``soar turns SCENARIO --seeds N`` flies 
 with turbulence seeds 1..N (one flight in smooth air) and pools the loop's full turns by
 their bottom height (``sitl.soar.turns``): how much energy a turn gains or loses against
 how low it went, and the energy slope of each window of the scenario's energy_slope_window_s
-(200 s) flown, every half window: its spread over long flights; then how the turns regulate
-their energy level from one turn to the next, the spread of those slopes that would be
-left if the loop restored its level every turn, and each turn's energy budget: the work of
-the mean shear, of the gusts, and the rest (``sitl.soar.budget``). Exit 2 on a bad scenario.
+(200 s) flown, every half window: its spread over long flights; for the flights never
+ditched, the slope over their last window and over 1.5, 2 and 2.5 times it; then how the
+turns regulate their energy level from one turn to the next, the spread of those slopes
+that would be left if the loop restored its level every turn, and each turn's energy
+budget: the work of the mean shear, of the gusts, and the rest (``sitl.soar.budget``).
+Exit 2 on a bad scenario.
 """
 
 from __future__ import annotations
@@ -107,14 +109,15 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def turns_of_flight(job: tuple) -> tuple[float, list, list[float]]:
+def turns_of_flight(job: tuple) -> tuple[float, list, list[float], dict[float, float | None] | None]:
     """One flight of ``soar turns`` (a (scenario, window_s) pair, flown offline): its time aloft,
-    its turns with their wind budget, and its energy slope over each window flown, every half
-    window. Module-level, so that a process pool can run it."""
+    its turns with their wind budget, its energy slope over each window flown, every half
+    window, and, when it was never ditched, over its last window times 1, 1.5, 2 and 2.5
+    (``sitl.soar.turns.end_slopes``). Module-level, so that a process pool can run it."""
     from companion.objective import total_energy
     from sitl.soar.budget import mean_wind_along, wind_work
     from sitl.soar.offline import fly_scenario
-    from sitl.soar.turns import turns, window_slopes
+    from sitl.soar.turns import end_slopes, turns, window_slopes
 
     scenario, window = job
     flight = fly_scenario(scenario)
@@ -122,9 +125,10 @@ def turns_of_flight(job: tuple) -> tuple[float, list, list[float]]:
     work = wind_work(column("v_north"), column("v_east"), column("wind_north"), column("wind_east"),
                      *mean_wind_along(flight.mean_wind, t, column("z")))
     flight_turns = turns(t, column("z"), column("V"), column("psi"), work=work)
-    slopes = window_slopes(t, total_energy(column("V"), column("z")), window, window / 2.0, t_end=flight.aloft_s,
-                           start_s=window / 2.0)
-    return flight.aloft_s, flight_turns, slopes
+    energy = total_energy(column("V"), column("z"))
+    slopes = window_slopes(t, energy, window, window / 2.0, t_end=flight.aloft_s, start_s=window / 2.0)
+    ends = end_slopes(t, energy, window, window / 2.0) if flight.ditch_time is None else None
+    return flight.aloft_s, flight_turns, slopes, ends
 
 
 def floor_text(innovation_sd: float, period_s: float, window: float, least: float | None) -> str:
@@ -163,7 +167,7 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     if args.duration is not None:
         scenario = scenario.with_duration(args.duration)
         base["duration_s"] = scenario.duration_s
-    slopes, flights = [], []
+    slopes, flights, ends = [], [], []
     window = float(scenario.criteria.get("energy_slope_window_s", 200.0))
     least = scenario.criteria.get("min_energy_slope_mps")
     flown = [(scenario if args.seeds == 1 else build_scenario(
@@ -173,9 +177,11 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
     with contextlib.ExitStack() as stack:
         results = map(turns_of_flight, flown) if workers == 1 else \
             stack.enter_context(ProcessPoolExecutor(workers)).map(turns_of_flight, flown)
-        for seed, (aloft_s, flight_turns, flight_slopes) in enumerate(results, start=1):
+        for seed, (aloft_s, flight_turns, flight_slopes, flight_ends) in enumerate(results, start=1):
             flights.append(flight_turns)
             slopes += flight_slopes
+            if flight_ends is not None:
+                ends.append(flight_ends)
             print(f"seed {seed}: aloft {aloft_s:.1f} s, {len(flight_turns)} turns, "
                   f"turn-to-turn correlation of de {alternation(flight_turns):+.2f}", flush=True)
     pooled = [tr for flight_turns in flights for tr in flight_turns]
@@ -191,6 +197,10 @@ def run_turns(args: argparse.Namespace, scenario) -> int:
         if least is not None:
             line += f", {100 * np.mean(np.array(slopes) >= least):.0f} % at or above the criterion {least:g}"
         print(line)
+    if ends and least is not None:
+        print(f"flights never ditched in {scenario.duration_s:g} s: {len(ends)} of {args.seeds}; their energy slope "
+              "over their last " + ", ".join(f"{w:g} s: {sum(e[w] >= least for e in ends)} at or above {least:g} "
+                                            f"(sd {np.std([e[w] for e in ends]):.4f})" for w in ends[0]))
     regulation = energy_regulation(flights)
     if regulation is not None:
         print(f"turn-to-turn energy, a turn's mean m ({regulation.changes} changes, turns of "

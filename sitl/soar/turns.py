@@ -244,6 +244,16 @@ def window_slopes(t: np.ndarray, e: np.ndarray, window_s: float = 200.0, step_s:
     return out
 
 
+def end_slopes(t: np.ndarray, e: np.ndarray, window_s: float, start_s: float,
+               multiples: Sequence[float] = (1.0, 1.5, 2.0, 2.5)) -> dict[float, float | None]:
+    """The least-squares energy slope (m/s) over the flight's last window_s times each multiple,
+    for each such window that starts at ``start_s`` or later (the start's transient left out):
+    whether a loop that fails the criterion's window is losing energy or only wandering."""
+    t = np.asarray(t, dtype=float)
+    span = t[-1] - start_s
+    return {m * window_s: energy_slope(t, e, m * window_s)[0] for m in multiples if m * window_s <= span + 0.1}
+
+
 def map_text(bins: Sequence[EnergyBin]) -> str:
     """The map as a fixed-width table."""
     lines = ["bottom (m)   turns  share  mean de (m)  sd de (m)"]
