@@ -101,6 +101,7 @@ class Companion:
         # flight record
         self.frames: Counter[str] = Counter()
         self.records: Counter[str] = Counter()  # the controller's records, by kind
+        self.record_log: list[dict[str, Any]] = []  # and each one (JSON), the first RECORD_LOG_MAX
         self.unhandled_at_stop = 0  # ATTITUDEs read (and logged) in the batch a stop interrupted
         self.setpoints = 0
         self.last_setpoint = 0.0
@@ -246,6 +247,8 @@ class Companion:
         """What the controller recorded this frame: one NAMED_VALUE_FLOAT per value, one log line each."""
         for record in self.loop.take_records():
             self.records[record.kind] += 1
+            if len(self.record_log) < RECORD_LOG_MAX:
+                self.record_log.append(record.as_dict())
             for name, value in record.values.items():
                 self.link.send_named_value(time_boot_ms, name, value)
             if record.text:
@@ -453,6 +456,7 @@ class Companion:
             "bank_setpoint_range_rad": [lo, hi],
             "pitch_setpoint_range_rad": list(self.pitch_range) if pitched else None,
             "records": dict(self.records),
+            "record_log": self.record_log,
             "controller_summary": dict(self.controller.summary()),
             "first_sample_s": self.t0, "control_from_s": self.control_t0, "control_from_z_m": self.control_z0,
             "mode_at_exit": self.exit_mode,
@@ -488,6 +492,9 @@ class Companion:
 
 
 SUMMARY_VERSION = 1
+
+#: How many of the controller's records the summary keeps whole (a 600 s soaring flight makes ~100).
+RECORD_LOG_MAX = 2000
 
 
 def num_or_nan(value: Any) -> float:

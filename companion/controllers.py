@@ -23,7 +23,7 @@ from companion.soaring import build_soaring, validate_soaring
 
 #: What ``soar-companion`` flies without a preset or a controller: the product's soaring
 #: controller for the albatross.
-DEFAULT_PRESET = "soar"
+DEFAULT_PRESET = "cycle"
 
 CONTROLLER_SCHEMA = {
     "controller": Field(str, choices=("esc1", "esc2", "soar", "cycle")),

@@ -230,8 +230,8 @@ class CycleSoaringController:
             form, values = planner_values(fit.profile)
             self._records.append(Record("fit", t, {"fit.z_lo": fit.z_low, "fit.z_hi": fit.z_high,
                                                    "fit.rms": fit.rms_mps},
-                                        {"form": fit.form, "parameters": dict(fit.parameters),
-                                         "samples": fit.samples},
+                                        {"form": form, "values": values, "parameters": dict(fit.parameters),
+                                         "sd": dict(fit.sd), "samples": fit.samples},
                                         f"wind fit {fit.form} {_numbers(fit.parameters)} over "
                                         f"z {fit.z_low:.1f}..{fit.z_high:.1f} m"))
             return form, values, "fit"

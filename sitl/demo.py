@@ -1,6 +1,6 @@
-"""``python -m sitl demo --out DIR`` (what ``make demo`` runs): fly the ``default`` scenario.
+"""``python -m sitl demo --out DIR`` (what ``make demo`` runs): fly the ``cycle`` scenario (the product's soaring controller on the default flight).
 
-Runs it headless like ``sitl run default``, then says where the tlog, the report and the
+Runs it headless like ``sitl run cycle``, then says where the tlog, the report and the
 figures are. Exit 0 when the flight ran and was judged (whatever the verdict), 1 when the
 run itself broke, so a fresh machine shows whether the whole chain works.
 """
@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-SCENARIO = "default"
+SCENARIO = "cycle"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

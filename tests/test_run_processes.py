@@ -186,7 +186,7 @@ def test_killing_sitl_run_itself_leaves_nothing_running(tmp_path):
     assert len(read_tlog(out / "flight.tlog").get("ATTITUDE")) > 20
 
 
-def test_demo_flies_the_default_jsbsim_scenario_and_says_where_the_files_are(tmp_path):
+def test_demo_flies_the_cycle_scenario_on_jsbsim_and_says_where_the_files_are(tmp_path):
     out = tmp_path / "demo"
     proc = subprocess.run([sys.executable, "-m", "sitl", "demo", "--out", str(out), "--duration", "2"],
                           cwd=ROOT, capture_output=True, text=True, timeout=120)
@@ -197,7 +197,8 @@ def test_demo_flies_the_default_jsbsim_scenario_and_says_where_the_files_are(tmp
     report = json.loads((out / "report.json").read_text())
     assert report["config"]["plant"] == "jsbsim" and report["config"]["wind_name"] == "logistic"
     assert report["metrics"]["flown_s"] == pytest.approx(2.0, abs=0.03)
-    assert len(report["files"]["figures"]) == len(FIGURE_FILES)
+    names = sorted(Path(p).name for p in report["files"]["figures"])
+    assert names == sorted(FIGURE_FILES + ("adaptation.png",))  # the plan it adopted at 1 s, as values
 
 
 # -- planned faults: a companion killed and restarted, a vehicle that reboots ------------------

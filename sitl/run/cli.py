@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 from pathlib import Path
 
 
@@ -138,6 +139,8 @@ def fly_and_report(scenario, out: Path, via_mavproxy: bool = False, figures: boo
         truth_csv = out / "truth.csv"
         if truth_csv.exists() and companion and companion.get("control_from_s") is not None:
             report["truth"] = _truth_report(truth_csv, scenario, companion)
+    record_log = (companion or {}).get("record_log") or []
+    report["wind_fits"] = wind_fits(scenario, record_log)
     if figures and log is not None:
         from sitl.run.figures import make_figures
 
@@ -145,9 +148,28 @@ def fly_and_report(scenario, out: Path, via_mavproxy: bool = False, figures: boo
             report["files"]["figures"] = [str(p) for p in make_figures(log, out, scenario.name)]
         except TlogError as err:
             report["files"]["figures_error"] = str(err)
+        if report["wind_fits"]:
+            from sitl.run.wind_fits import wind_fit_figure
+
+            path = wind_fit_figure(record_log, true_wind(scenario), out / "wind_fit.png", scenario.name)
+            report["files"]["figures"].append(str(path))
     (out / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     report["files"]["report"] = str(out / "report.json")
     return report
+
+
+def true_wind(scenario) -> Any:
+    """The scenario's mean profile (what the companion's fits are judged against)."""
+    from sitl.wind import make_wind
+
+    return make_wind(scenario.wind_name, **scenario.wind_params)
+
+
+def wind_fits(scenario, records: list[dict]) -> list[dict]:
+    """The companion's wind fits (its ``fit`` records) against the scenario's mean profile."""
+    from sitl.run.wind_fits import fit_rows
+
+    return fit_rows(records, true_wind(scenario)) if records else []
 
 
 def disturbances(scenario, out: Path) -> dict | None:

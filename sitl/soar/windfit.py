@@ -33,6 +33,7 @@ import numpy as np
 
 from companion.wind_profile import LogisticProfile, LogProfile, WindFit, WindFitSettings, WindProfileEstimator
 from companion.wind_triangle import measured_wind
+from sitl.run.wind_fits import truth_errors
 
 #: (label, the scenario's turbulence intensity: None for no turbulence, W20 in m/s, or a MIL name)
 LEVELS = (("none", None), ("W20-2", 2.0), ("W20-3.7", 3.7), ("light", "light"), ("moderate", "moderate"))
@@ -88,16 +89,6 @@ class FitRecorder:
                 fit = estimator.fit(strict=False)
                 self.history[source].append({"t": t, "status": estimator.status,
                                              **({"form": fit.form, **fit.parameters} if fit else {})})
-
-
-def truth_errors(profile: Any, truth: Any, z_low: float, z_high: float, bias: float) -> dict[str, float]:
-    """rms of W and of dW/dz, and the ratio of the steepest gradients, over [z_low, z_high] (measured
-    heights; the truth at the measured height less the barometer's offset ``bias``)."""
-    z = np.linspace(z_low, z_high, 400)
-    W, G = np.asarray(profile.speed(z), float), np.asarray(profile.gradient(z), float)
-    Wt, Gt = np.asarray(truth.speed(z - bias), float), np.asarray(truth.gradient(z - bias), float)
-    return {"W_rms": float(np.sqrt(np.mean((W - Wt) ** 2))), "dW_rms": float(np.sqrt(np.mean((G - Gt) ** 2))),
-            "peak_ratio": float(G.max() / Gt.max()) if Gt.max() > 0 else math.nan}
 
 
 def plain_fit(form: str, z: np.ndarray, speed: np.ndarray) -> Any:
