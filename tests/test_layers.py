@@ -17,7 +17,7 @@ COMPANION_DEPENDENCIES = {"pymavlink", "numpy", "yaml", "casadi"}
 
 #: sitl's packages (a subpackage, or a module at sitl's top) by layer, lowest first.
 LAYERS = {
-    "world": {"wind", "gusts", "turbulence", "air", "autopilot", "plants", "bridge"},
+    "world": {"wind", "gusts", "turbulence", "air", "autopilot", "aircraft", "plants", "bridge"},
     "harness": {"shipped", "figures", "run"},
     "studies": {"paper", "optimal", "soar", "campaign", "demo"},
     "command line": {"__main__", "__init__"},

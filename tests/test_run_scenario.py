@@ -58,7 +58,7 @@ def test_shipped_names_are_the_paper_scenarios_the_soaring_ones_the_faults_and_d
         assert s.companion_preset in ("soar", "soar-point-mass", "soar-loiter") and s.expect in ("pass", "fail"), name
     for name in cycle:  # the model-based controller's
         s = load_scenario(name)
-        assert s.companion_preset == "cycle" and s.expect in ("pass", "fail"), name
+        assert s.companion_preset in ("cycle", "cycle-ds3m") and s.expect in ("pass", "fail"), name
     for name in faults:  # each one injects a fault
         s = load_scenario(name)
         assert s.link_faults or s.companion_restart or s.bridge_overrides.get("reboot"), name
@@ -106,6 +106,7 @@ def test_initial_keys_override_the_case():
     ({"companion": {"preset": "case1-esc2", "config": {"envelope": {"bank_limit_deg": 500.0}}}},
      "companion.config.envelope.bank_limit_deg"),
     ({"bridge": {"plant": {"CL": 9.0}}}, "bridge.plant.CL"),
+    ({"bridge": {"plant": {"aircraft": "cessna"}}}, "bridge.plant.aircraft"),
     ({"expect": "maybe"}, "expect"),
 ])
 def test_bad_scenario_names_the_key(change, key):

@@ -12,6 +12,7 @@ from typing import Any
 
 from companion.schema import ConfigError, Field, load_yaml, merge, validate
 from sitl.air import JSBSIM_MODELS, MAX_TURBULENCE_SEED
+from sitl.aircraft import NAMES as AIRCRAFT_NAMES
 from sitl.bridge.sensors import PRESETS as SENSOR_PRESETS
 from sitl.gusts import SHAPES as GUST_SHAPES
 from sitl.wind import SCHEDULED
@@ -125,9 +126,10 @@ SCHEMA = {
         "log": {"V_ref": _num(0.0), "z_ref": _positive(), "z0": _positive(), "z_floor": _positive()},
     },
     "plant": {
-        "CL": _num(0.1, 3.0),
-        "CL_schedule": {"enabled": Field(bool), "slope": _num(0.0, 10.0), "above_mps": _num(0.0, 100.0),
-                        "CL_min": _num(0.05, 3.0)},
+        "aircraft": Field(str, choices=AIRCRAFT_NAMES, doc="the aircraft both plants fly (sitl/aircraft.py)"),
+        "CL": Field(float, default=None, minimum=0.1, maximum=3.0, doc="null: the aircraft's held CL"),
+        "CL_schedule": {"enabled": Field(bool), "slope": _maybe(0.0, 10.0), "above_mps": _maybe(0.0, 100.0),
+                        "CL_min": _maybe(0.05, 3.0)},
         "point_mass": {"physics_rate_hz": _num(1.0, 100000.0), "bank_time_constant_s": _num(0.0, 10.0)},
         "jsbsim": {"physics_rate_hz": _num(1.0, 100000.0)},
     },

@@ -35,14 +35,19 @@ wind:
     z_floor: 0.1       # m, the profile is held constant below this height
 
 plant:
-  CL: 1.5                      # lift coefficient the vehicle's pitch loop holds
+  # The aircraft both plants fly (sitl/aircraft.py): albatross (the paper's) or ds3m (a 3 m, 5 kg
+  # RC dynamic-soaring glider). JSBSim flies its XML; the point mass its mass, wing area and polar,
+  # read from that XML; both its vehicle's held CL and CL schedule, from sitl/aircraft.py's table.
+  aircraft: albatross
+  CL: null                     # lift coefficient the vehicle's pitch loop holds (null: the aircraft's, albatross 1.5)
   # Unload the wing above an airspeed: CL = clip(CL - slope (V - above_mps), CL_min, CL)
   # (sitl/autopilot/cl_schedule.py). Off: CL is held whatever the speed, as in the paper.
+  # null: the aircraft's (albatross: slope 0.1473 CL per m/s above 18.7475 m/s, CL_min 0.4268).
   CL_schedule:
     enabled: false
-    slope: 0.1473              # CL per m/s
-    above_mps: 18.7475         # m/s
-    CL_min: 0.4268
+    slope: null                # CL per m/s
+    above_mps: null            # m/s
+    CL_min: null
   point_mass:
     physics_rate_hz: 200       # RK4 steps per second (an integer multiple of telemetry.tick_rate_hz)
     bank_time_constant_s: 0.1  # first-order lag of the roll loop

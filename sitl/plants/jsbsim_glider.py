@@ -1,6 +1,7 @@
-"""The JSBSim albatross glider as a ``Plant``: real 6-DOF flight dynamics in the paper's wind shear.
+"""A JSBSim glider (the albatross by default) as a ``Plant``: real 6-DOF flight dynamics in the paper's wind shear.
 
-One ``FGFDMExec`` loaded from this repository's ``jsbsim_models`` folder. Every physics
+One ``FGFDMExec`` loaded from this repository's ``jsbsim_models`` folder, the aircraft chosen by
+name (``sitl.aircraft``: the XML, and the vehicle's held CL and loop settings from its table). Every physics
 step the wind is set from the aircraft's current height with the ``sitl.wind`` profile
 (``atmosphere/wind-north-fps = -W(z)``), so the shear acts through JSBSim's own
 air-relative aerodynamics; the vehicle's inner loops fly the surfaces towards the bank
@@ -29,6 +30,7 @@ from typing import Any
 
 from jsbsim_models.root import ALBATROSS, ROOT, aircraft_file
 from sitl.air import AirSpec, TurbulenceSpec
+from sitl.aircraft import aircraft as aircraft_spec
 from sitl.autopilot import InnerLoopConfig, SurfaceCommands, loop_properties
 from sitl.gusts import GustTrack
 from sitl.plants.base import InitialState, VehicleState
@@ -58,15 +60,18 @@ def _scalar_math_wind(wind: WindProfile):
 
 
 class JSBSimGlider:
-    """The albatross in JSBSim, with its own bank and CL loops, stepped at ``dt``.
+    """A glider in JSBSim (``aircraft``, the albatross by default), with its own bank and CL loops,
+    stepped at ``dt``.
 
+    ``CL_target`` is the CL its pitch loop holds (None: the vehicle's, ``sitl.aircraft``).
     ``loop_options`` are flat keyword overrides of ``sitl.autopilot.InnerLoopConfig`` and
-    its gain classes (e.g. ``bank_to_rate=6.0``), written into the loops' JSBSim properties. ``latitude_deg``/``longitude_deg`` place
+    its gain classes (e.g. ``bank_to_rate=6.0``), over the vehicle's own settings
+    (``sitl.aircraft.VEHICLES``), written into the loops' JSBSim properties. ``latitude_deg``/``longitude_deg`` place
     the origin of the paper's x/y on the globe (only the MAVLink position uses it).
     """
 
     def __init__(self, wind: WindProfile, initial: InitialState, dt: float = 1 / 120,
-                 CL_target: float = 1.5, *, latitude_deg: float = 0.0, longitude_deg: float = 0.0,
+                 CL_target: float | None = None, *, latitude_deg: float = 0.0, longitude_deg: float = 0.0,
                  aircraft: str = ALBATROSS, air: AirSpec | None = None, **loop_options: object) -> None:
         import jsbsim  # heavy: imported only when a JSBSim plant is built
 
@@ -76,10 +81,16 @@ class JSBSimGlider:
             raise ValueError(f"initial airspeed V must be > 0, got {initial.V}")
         if not initial.z > 0:
             raise ValueError(f"initial height z must be above the sea (> 0), got {initial.z}")
+        aircraft_file(aircraft)  # clear error before JSBSim's own
+        self.aircraft = aircraft_spec(aircraft)
+        CL_target = self.aircraft.CL if CL_target is None else CL_target
         self.wind = wind
         self.dt = dt
         self.initial = initial
-        self.loop_config = InnerLoopConfig.from_options(CL_target, **loop_options)
+        self.loop_config = InnerLoopConfig.from_options(CL_target, **{**self.aircraft.vehicle.loop_options,
+                                                                      **loop_options})
+        #: the point mass of this airframe at the held CL (the start's path curvature)
+        self.params = self.aircraft.glider_params(CL_target)
         self._W = _scalar_math_wind(wind)
         # The air beyond the paper's steady wind from the North (None: the original path, bit for bit)
         self.air = air if air is not None and not air.plain else None
@@ -98,7 +109,6 @@ class JSBSimGlider:
         self.ditch_reason: str | None = None
         self._ditch_time: float | None = None
 
-        aircraft_file(aircraft)  # clear error before JSBSim's own
         jsbsim.FGJSBBase().debug_lvl = 0
         fdm = jsbsim.FGFDMExec(str(ROOT))
         fdm.set_debug_level(0)
@@ -122,7 +132,7 @@ class JSBSimGlider:
         self._cos_lat0 = math.cos(self._lat0)
         self._set_initial_condition(initial)
         if not fdm.run_ic():
-            raise RuntimeError("JSBSim run_ic failed for the albatross initial condition")
+            raise RuntimeError(f"JSBSim run_ic failed for the {aircraft} initial condition")
         self._set_wind(initial.z)
         if self._turbulent:
             self._start_turbulence(self.air.turbulence)
@@ -148,7 +158,7 @@ class JSBSimGlider:
         air_down = -s.V * math.sin(s.gamma)
         # Initial pitch rate = the point-mass gamma-dot at this state, so both plants
         # start on the same path curvature.
-        p = GliderParams()
+        p = self.params
         lift_accel = 0.5 * p.rho * s.V ** 2 * p.wing_area * self.loop_config.CL_target / p.mass
         gamma_dot = (lift_accel - p.g * math.cos(s.gamma)) / s.V
         values = {
@@ -232,7 +242,7 @@ class JSBSimGlider:
         for key, name in names.items():
             node = pm.get_node(name)
             if node is None:
-                raise RuntimeError(f"JSBSim property {name!r} missing from the albatross model")
+                raise RuntimeError(f"JSBSim property {name!r} missing from the {self.aircraft.name} model")
             self._n[key] = node
         h, lat, lon, phi, theta, psi, p, q, r, vn, ve, vd, CL, qbar = (self._n[k].get_double_value for k in (
             "h", "lat", "lon", "phi", "theta", "psi", "p", "q", "r", "vn", "ve", "vd", "CL", "qbar"))

@@ -3,8 +3,10 @@
 Each function flies a short scenario and returns numbers; tests assert on them and
 ``python -m sitl.plants.performance`` prints them all (the figures in docs/jsbsim.md; the
 paper's initial states on both plants: ``python -m sitl.paper.starts``).
-Everything starts from a trimmed wings-level glide at CL 1.5 high above the sea in
-calm air unless it says otherwise.
+Everything starts from a trimmed wings-level glide at the vehicle's held CL (the albatross:
+1.5) high above the sea in calm air unless it says otherwise. Every function takes
+``aircraft`` (``sitl.aircraft``; the albatross by default):
+``python -m sitl.plants.performance --aircraft ds3m`` prints the second airframe's figures.
 """
 
 from __future__ import annotations
@@ -15,16 +17,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jsbsim_models.root import ALBATROSS
+from sitl.aircraft import aircraft as aircraft_spec
 from sitl.plants.base import InitialState
-from sitl.plants.point_mass import GliderParams
 from sitl.wind import CalmAir, LogisticWind, WindProfile
 
-SPAN = 3.4  # m, the albatross model's span (jsbsim_models/aircraft/albatross)
 
-
-def trimmed_glide(z: float = 300.0, CL: float = 1.5) -> InitialState:
-    """Steady wings-level glide of the paper's polar at ``CL``, heading East."""
-    p = GliderParams()
+def trimmed_glide(z: float = 300.0, CL: float | None = None, aircraft: str = ALBATROSS) -> InitialState:
+    """Steady wings-level glide of the aircraft's polar at ``CL`` (default: its held CL), heading East."""
+    p = aircraft_spec(aircraft).glider_params(CL)
     gamma = -math.atan(1.0 / p.glide_ratio(CL))
     return InitialState(0.0, 0.0, z, p.glide_speed(CL), gamma, 0.0)
 
@@ -45,11 +46,12 @@ class Flight:
 
 def fly_jsbsim(command: Callable[[float], float], duration_s: float, settle_s: float = 1.0,
                initial: InitialState | None = None, wind: WindProfile | None = None,
-               **loop_options: object) -> Flight:
+               aircraft: str = ALBATROSS, **loop_options: object) -> Flight:
     """Fly ``command(t)`` for ``duration_s`` after ``settle_s`` of wings level; t = 0 at the start."""
     from sitl.plants.jsbsim_glider import JSBSimGlider
 
-    glider = JSBSimGlider(wind or CalmAir(), initial or trimmed_glide(), **loop_options)
+    glider = JSBSimGlider(wind or CalmAir(), initial or trimmed_glide(aircraft=aircraft), aircraft=aircraft,
+                          **loop_options)
     rows = []
     try:
         for _ in range(int(round((settle_s + duration_s) / glider.dt))):
@@ -75,9 +77,10 @@ class StepResponse:
     peak_roll_rate_deg_s: float
 
 
-def bank_step(step_deg: float = 30.0, duration_s: float = 6.0, **loop_options: object) -> StepResponse:
+def bank_step(step_deg: float = 30.0, duration_s: float = 6.0, aircraft: str = ALBATROSS,
+              **loop_options: object) -> StepResponse:
     A = math.radians(step_deg)
-    f = fly_jsbsim(lambda t: A, duration_s, **loop_options)
+    f = fly_jsbsim(lambda t: A, duration_s, aircraft=aircraft, **loop_options)
     after = f.t >= 0
     t, roll = f.t[after], f.roll[after]
     t10 = t[np.argmax(roll >= 0.1 * A)]
@@ -102,11 +105,12 @@ class SineTracking:
     aileron_saturated_fraction: float
 
 
-def bank_sine(amplitude_rad: float, omega_rad_s: float, periods: float = 6.0,
+def bank_sine(amplitude_rad: float, omega_rad_s: float, periods: float = 6.0, aircraft: str = ALBATROSS,
               **loop_options: object) -> SineTracking:
     """Track ``amplitude sin(omega t)``; fit the bank response after two periods."""
     period = 2 * math.pi / omega_rad_s
-    f = fly_jsbsim(lambda t: amplitude_rad * math.sin(omega_rad_s * t), periods * period, **loop_options)
+    f = fly_jsbsim(lambda t: amplitude_rad * math.sin(omega_rad_s * t), periods * period, aircraft=aircraft,
+                   **loop_options)
     keep = f.t >= 2 * period
     t, y = f.t[keep], f.roll[keep]
     basis = np.column_stack([np.sin(omega_rad_s * t), np.cos(omega_rad_s * t), np.ones_like(t)])
@@ -118,7 +122,7 @@ def bank_sine(amplitude_rad: float, omega_rad_s: float, periods: float = 6.0,
         amplitude_ratio=float(math.hypot(a, b) / amplitude_rad),
         lag_s=float(-math.atan2(b, a) / omega_rad_s),
         peak_roll_rate_deg_s=float(math.degrees(p.max())),
-        peak_pb_2V=float(p.max() * SPAN / (2 * V)),
+        peak_pb_2V=float(p.max() * aircraft_spec(aircraft).airframe.span_m / (2 * V)),
         mean_airspeed=V,
         peak_sideslip_deg=float(math.degrees(np.abs(f.beta[keep]).max())),
         aileron_saturated_fraction=float(np.mean(np.abs(f.aileron[keep]) >= 0.999 * limit)),
@@ -132,13 +136,14 @@ class RollAuthority:
     airspeed: float
 
 
-def roll_authority(**loop_options: object) -> RollAuthority:
+def roll_authority(aircraft: str = ALBATROSS, **loop_options: object) -> RollAuthority:
     """Full-aileron roll: a bank step to the 80 deg limit saturates the ailerons; peak p."""
-    f = fly_jsbsim(lambda t: math.radians(80.0), 1.5, **loop_options)
+    f = fly_jsbsim(lambda t: math.radians(80.0), 1.5, aircraft=aircraft, **loop_options)
     after = f.t >= 0
     i = int(np.argmax(np.abs(f.p[after])))
     p, V = abs(f.p[after][i]), f.V[after][i]
-    return RollAuthority(float(math.degrees(p)), float(p * SPAN / (2 * V)), float(V))
+    span = aircraft_spec(aircraft).airframe.span_m
+    return RollAuthority(float(math.degrees(p)), float(p * span / (2 * V)), float(V))
 
 
 @dataclass(frozen=True)
@@ -149,10 +154,13 @@ class CLHold:
 
 
 def cl_hold_in_bank(bank_deg: float = 45.0, settle_s: float = 8.0, hold_s: float = 10.0,
-                    CL_target: float = 1.5, **loop_options: object) -> CLHold:
-    """Steady banked glide: CL error after ``settle_s`` in the bank, over ``hold_s``."""
+                    CL_target: float | None = None, aircraft: str = ALBATROSS, **loop_options: object) -> CLHold:
+    """Steady banked glide: CL error after ``settle_s`` in the bank, over ``hold_s`` (``CL_target``
+    default: the vehicle's held CL)."""
+    CL_target = aircraft_spec(aircraft).CL if CL_target is None else CL_target
     f = fly_jsbsim(lambda t: math.radians(bank_deg), settle_s + hold_s,
-                   initial=trimmed_glide(CL=CL_target), CL_target=CL_target, **loop_options)
+                   initial=trimmed_glide(CL=CL_target, aircraft=aircraft), aircraft=aircraft,
+                   CL_target=CL_target, **loop_options)
     keep = f.t >= settle_s
     CL = f.CL[keep]
     return CLHold(float(np.abs(CL - CL_target).max()), float(CL.mean()),
@@ -176,15 +184,16 @@ class CrossValidation:
 def cross_validate(initial: InitialState = InitialState(0.0, 0.0, 20.0, 16.0, 0.0, 0.0),
                    duration_s: float = 10.0, wind: WindProfile | None = None,
                    schedule: Callable[[float], float] = cross_validation_schedule,
-                   bank_time_constant: float = 0.1, **loop_options: object) -> CrossValidation:
-    """The same bank schedule flown by JSBSim and the point mass from the same state."""
+                   bank_time_constant: float = 0.1, aircraft: str = ALBATROSS,
+                   **loop_options: object) -> CrossValidation:
+    """The same bank schedule flown by JSBSim and the point mass of the same aircraft from the same state."""
     from companion.objective import total_energy
     from sitl.plants.jsbsim_glider import JSBSimGlider
     from sitl.plants.point_mass_vehicle import PointMassVehicle
 
     wind = wind or LogisticWind()
-    jsb = JSBSimGlider(wind, initial, **loop_options)
-    pm = PointMassVehicle(wind, initial, dt=jsb.dt, bank_time_constant=bank_time_constant)
+    jsb = JSBSimGlider(wind, initial, aircraft=aircraft, **loop_options)
+    pm = PointMassVehicle(wind, initial, jsb.params, dt=jsb.dt, bank_time_constant=bank_time_constant)
     de, dz, zs, Vs = [], [], [], []
     try:
         for _ in range(int(round(duration_s / jsb.dt))):
@@ -205,8 +214,15 @@ def cross_validate(initial: InitialState = InitialState(0.0, 0.0, 20.0, 16.0, 0.
     return CrossValidation(max(de), max(dz), (min(zs), max(zs)), (min(Vs), max(Vs)), duration_s)
 
 
-def report(**loop_options: object) -> list[str]:
-    lines = []
+#: The start height of the shear-crossing cross-checks: the lighter ds3m, holding CL 0.95, flies the
+#: albatross's 8 m start into the sea upwind on both plants (0.16 m apart at the touch), so it starts 0.5 m higher.
+SHEAR_START_Z = {ALBATROSS: 8.0, "ds3m": 8.5}
+
+
+def report(aircraft: str = ALBATROSS, **loop_options: object) -> list[str]:
+    lines = [f"aircraft {aircraft}"]
+    loop_options = dict(loop_options, aircraft=aircraft)
+    CL = aircraft_spec(aircraft).CL
     s = bank_step(**loop_options)
     lines.append(f"bank step 0->30 deg: rise 10-90 % {s.rise_time_s:.3f} s, overshoot "
                  f"{100 * s.overshoot:.1f} %, steady error {s.steady_error_deg:.2f} deg, "
@@ -223,17 +239,18 @@ def report(**loop_options: object) -> list[str]:
     lines.append(f"full-aileron roll: peak p {r.peak_roll_rate_deg_s:.0f} deg/s, pb/2V "
                  f"{r.peak_pb_2V:.3f} at {r.airspeed:.1f} m/s")
     c = cl_hold_in_bank(**loop_options)
-    lines.append(f"CL hold in a 45 deg banked glide: max |CL - 1.5| {c.max_error:.3f}, mean CL "
+    lines.append(f"CL hold in a 45 deg banked glide: max |CL - {CL:g}| {c.max_error:.3f}, mean CL "
                  f"{c.mean_CL:.3f}, bank {c.bank_deg_range[0]:.1f}..{c.bank_deg_range[1]:.1f} deg")
     x = cross_validate(**loop_options)
     lines.append(f"cross-validation vs point mass (10 s, logistic wind, z0 20 m, V0 16 m/s): "
                  f"max energy error {100 * x.max_energy_error:.2f} %, max altitude error "
                  f"{x.max_altitude_error_m:.2f} m (JSBSim z {x.z_range_m[0]:.1f}..{x.z_range_m[1]:.1f} m, "
                  f"V {x.V_range[0]:.1f}..{x.V_range[1]:.1f} m/s)")
+    z0 = SHEAR_START_Z[aircraft]
     for heading, name in ((math.pi / 2, "upwind"), (-math.pi / 2, "downwind")):
-        x = cross_validate(InitialState(0.0, 0.0, 8.0, 14.0, -0.05, heading),
+        x = cross_validate(InitialState(0.0, 0.0, z0, 14.0, -0.05, heading),
                            schedule=lambda t: 0.4 * math.sin(0.4 * t), **loop_options)
-        lines.append(f"cross-validation into the shear (z0 8 m, V0 14 m/s, {name}, bank 0.4 sin 0.4t): "
+        lines.append(f"cross-validation into the shear (z0 {z0:g} m, V0 14 m/s, {name}, bank 0.4 sin 0.4t): "
                      f"max energy error {100 * x.max_energy_error:.2f} %, max altitude error "
                      f"{x.max_altitude_error_m:.2f} m (JSBSim z {x.z_range_m[0]:.1f}..{x.z_range_m[1]:.1f} m)")
     return lines
@@ -242,6 +259,10 @@ def report(**loop_options: object) -> list[str]:
 if __name__ == "__main__":
     import sys
 
-    options = {k: float(v) for k, v in (a.split("=", 1) for a in sys.argv[1:])}
-    for line in report(**options):
+    args = sys.argv[1:]
+    name = ALBATROSS
+    if args[:1] == ["--aircraft"] and len(args) >= 2:
+        name, args = args[1], args[2:]
+    options = {k: float(v) for k, v in (a.split("=", 1) for a in args)}
+    for line in report(name, **options):
         print(line)
