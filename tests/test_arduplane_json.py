@@ -89,6 +89,10 @@ def test_a_bad_json_config_exits_2_naming_the_key(run_cli, tmp_path):
     assert done.returncode == 2 and "json.surfaces.aileron.channel" in done.stderr, done.stderr
     done = run_cli("sitl", "bridge", "--json", "--plant", "point-mass", timeout=60)
     assert done.returncode == 2 and "--plant" in done.stderr
+    other = tmp_path / "ds3m.yaml"
+    other.write_text("plant: {aircraft: ds3m}\n")  # ArduPlane's parameters are the albatross's
+    done = run_cli("sitl", "bridge", "--json", "--plant", "jsbsim", "--config", other, timeout=60)
+    assert done.returncode == 2 and "plant.aircraft" in done.stderr, done.stderr
 
 
 def test_arduplane_flies_the_json_albatross_and_follows_a_bank_step(arduplane_binary, tmp_path):

@@ -2,7 +2,8 @@
 <!--
   The simulated albatross's own inner loops (bank tracking with rudder coordination, CL hold,
   the CL schedule), run by JSBSim in C++ every frame, before the servo actuators of
-  albatross.xml's flight_control.
+  albatross.xml's flight_control. Generic: the second airframe (ds3m.xml) flies the same file
+  with settings of its own (sitl/aircraft.py's table, written as ap/config/* like every gain).
 
   One bank command comes in: ap/bank-cmd-rad (NED roll, rad, right wing down +), set by the
   SITL (sitl/plants/jsbsim_glider.py) before each step. Out go the surface commands

@@ -139,6 +139,9 @@ def run_json(args: argparse.Namespace) -> int:
     if not 0 <= args.instance <= 200:
         raise ConfigError("--instance", f"must be 0..200, got {args.instance}")
     config = load_config(args.config, args.plant, args.wind)
+    if config["plant"]["aircraft"] != "albatross":
+        raise ConfigError("plant.aircraft", f"--json flies the albatross (ArduPlane's parameters, "
+                                            f"sitl/arduplane/albatross.parm, are its): not {config['plant']['aircraft']!r}")
     stop = threading.Event()
     holder = {}
 

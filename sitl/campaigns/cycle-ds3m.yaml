@@ -8,6 +8,10 @@ description: the second airframe ds3m, preset cycle-ds3m, both plants, two start
 base: cycle-ds3m
 mode: offline
 timeout_s: 900
+# Over MAVLink, on a machine at load 10-14, the companion's start-up (CasADi's import) took over
+# the default 30 s and its first solve (before t = 0 moves on) over the default 10 s stall limit:
+# longer waits for the harness; they change no flight (lockstep; missed frames still count).
+set: {timeouts.startup_s: 120.0, timeouts.stall_s: 120.0}
 axes:
   - name: plant
     values:
