@@ -190,7 +190,11 @@ class CyclePlanner:
         # NLP parameters: the profile's values, then the drag factor, then the energy level
         self.robust = self._nlp(energy_level=False)
         self.level = self._nlp(energy_level=True)
-        self._previous: Any = None  # the last most robust loop solved: the next solve's guess
+        self._previous: Any = None  # the last most robust loop solved: the next solve's second start
+
+    def forget(self) -> None:
+        """Drop the last loop (a new flight starts from the guess alone, whatever flew before)."""
+        self._previous = None
 
     # -- transcription ---------------------------------------------------------------------
     def _nlp(self, energy_level: bool) -> Any:
@@ -252,16 +256,20 @@ class CyclePlanner:
             raise ValueError(f"cycle planner: {self.n_profile} {self.form} values expected, got {len(values)}")
         start = time.perf_counter()
         fixed = [float(v) for v in values] + [float(drag_factor)]
-        base = None
-        if self._previous is not None:  # from the last family's loop: the profile moved a little
+        # Two starts, the better loop kept: the elliptic guess, and the last family's loop (the
+        # profile moved a little). Either alone can land in a poorer local optimum: warm-started
+        # from its own last loop a flight's planner once found k 1.48 where the guess gives 2.39
+        # for the same profile (a point-mass flight over MAVLink, which then ditched).
+        z_low, z_high = guess_heights or (self.params.z_floor_m + 0.5, self.params.z_floor_m + 10.0)
+        self._guess(z_low, z_high)
+        candidates = [self.robust.solve(fixed=fixed)]
+        if self._previous is not None:
             self.robust.guess_from(self._previous)
-            base = self.robust.solve(fixed=fixed)
-        if base is None or not base.converged:
-            z_low, z_high = guess_heights or (self.params.z_floor_m + 0.5, self.params.z_floor_m + 10.0)
-            self._guess(z_low, z_high)
-            base = self.robust.solve(fixed=fixed)
-        if not base.converged:
+            candidates.append(self.robust.solve(fixed=fixed))
+        converged = [c for c in candidates if c.converged]
+        if not converged:
             return None
+        base = max(converged, key=lambda c: float(c.params[1]))
         self._previous = base
         members = [base]
         g = self.airframe.gravity

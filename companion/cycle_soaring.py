@@ -19,9 +19,10 @@ knows):
    from the energy it measures against the work the fitted wind did, scaling the polar the
    planner uses.
 
-Experimental (``cycle.experimental``, off): the sea guard (``companion.sea_guard``), which flies
-the wings-level recovery when the airframe's model predicts it would otherwise bottom too near
-the sea (measured no better in light turbulence: docs/results/cycle.md).
+6. the sea guard (``companion.sea_guard``, ``cycle.guard``): wings level when the airframe's
+   model predicts that the recovery would otherwise bottom too near the sea. It never acts in a
+   flight that stays clear of it; without it the point mass struck the sea at the first switch
+   from the prior's tall loop to the fit's (docs/results/cycle.md).
 
 A new plan whose most robust loop carries less than ``planner.accept_k_share`` of the drag
 reserve of the loop flown is refused once (a fit thrown by the gusts); the next one is taken.
@@ -94,9 +95,7 @@ CYCLE_SCHEMA = {
     "fit": schema_of(FitParams),
     "wind": schema_of(WindParams),
     "adaptation": schema_of(DragParams),
-    "experimental": {  # measured no better; kept to be measured again, off by default
-        "guard": schema_of(GuardParams),
-    },
+    "guard": schema_of(GuardParams),
 }
 
 
@@ -291,7 +290,7 @@ def build_cycle(config: dict[str, Any]) -> CycleSoaringController:
         Airframe.from_config(config["airframe"]), from_section(PlanParams, section["plan"]),
         from_section(TrackerParams, section["track"]), from_section(PlannerParams, section["planner"]),
         from_section(FitParams, section["fit"]), from_section(WindParams, section["wind"]),
-        from_section(GuardParams, section["experimental"]["guard"]), from_section(DragParams, section["adaptation"]))
+        from_section(GuardParams, section["guard"]), from_section(DragParams, section["adaptation"]))
 
 
 __all__ = ["AIRFRAME_SCHEMA", "CYCLE_SCHEMA", "CycleSoaringController", "build_cycle", "validate_cycle"]

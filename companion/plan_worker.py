@@ -35,6 +35,9 @@ class _Solver:
 
     def __init__(self, airframe: Airframe, params: PlanParams) -> None:
         self.airframe, self.params = airframe, params
+        for (a, p, _), planner in _SOLVERS.items():  # a flight's plans do not depend on the flights before it
+            if (a, p) == (airframe, params):
+                planner.forget()
 
     def planner(self, form: str) -> CyclePlanner:
         key = (self.airframe, self.params, form)

@@ -25,9 +25,9 @@ from companion.schema import param
 
 @dataclass(frozen=True, kw_only=True)
 class GuardParams:
-    """The config section ``cycle.experimental.guard``."""
+    """The config section ``cycle.guard``."""
 
-    enabled: bool = param(False, doc="fly the wings-level recovery when it is about to be too late")
+    enabled: bool = param(True, doc="fly the wings-level recovery when it is about to be too late")
     floor_m: float = param(1.2, minimum=0.0, doc="the recovery's lowest predicted height that engages it, m")
     release_m: float = param(2.0, minimum=0.0, doc="released when the predicted bottom is above this and climbing, m")
     delay_s: float = param(0.15, minimum=0.0, maximum=2.0, doc="the vehicle's lag before its roll starts, s")
