@@ -74,8 +74,10 @@ def test_guided_flight_on_arduplane_follows_the_companion(arduplane_binary, run_
     companion_log = (out / "companion.log").read_text()
     assert "streams at 50 Hz by SET_MESSAGE_INTERVAL" in companion_log
     assert_esc_kept_the_stream_rate(report["companion_summary"])
-    error_deg, n = roll_tracking_deg(flight)
-    assert n > 300 and error_deg <= 5.0, error_deg
+    # from 3 s on: the first two seconds hold the ESC's first step, 0 to 60 deg, which ArduPlane
+    # flies at its roll-rate limit (15-16 deg mean error in that second, wherever it falls)
+    error_deg, n = roll_tracking_deg(flight, skip_s=3.0)
+    assert n > 200 and error_deg <= 5.0, error_deg
     # after the companion's last setpoint ArduPlane holds it for its 3 s timeout, then navigates
     t_last, roll = last_setpoint(flight)
     hold = hold_after_last_setpoint_s(read_messages(out / ap.GCS_TLOG, KINDS), t_last, roll)
