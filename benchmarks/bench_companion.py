@@ -90,18 +90,27 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def process_round_trip_and_cpu(seconds: float = 10.0) -> tuple[list[float], float, float]:
+def _cpu_seconds_tree(pid: int) -> float:
+    """CPU seconds of a process and its live children (the cycle controller's planner)."""
+    total = _cpu_seconds(pid)
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        children = (task / "children").read_text().split() if (task / "children").exists() else []
+        total += sum(_cpu_seconds_tree(int(child)) for child in children)
+    return total
+
+
+def process_round_trip_and_cpu(seconds: float = 10.0, preset: str = "case1-esc2") -> tuple[list[float], float, float]:
     from pymavlink import mavutil
 
     mavutil.set_dialect("ardupilotmega")
     mavlink = mavutil.mavlink
     port = _free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "companion", "--preset", "case1-esc2", "--connect",
+    proc = subprocess.Popen([sys.executable, "-m", "companion", "--preset", preset, "--connect",
                              f"udpin:127.0.0.1:{port}", "--wide-envelope"], cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     conn = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=1, source_component=1)
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 60  # the cycle controller builds its planner's solvers first
         seen = False
         while not seen and time.monotonic() < deadline:
             conn.mav.heartbeat_send(mavlink.MAV_TYPE_FIXED_WING, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 15, 4)
@@ -139,16 +148,40 @@ def process_round_trip_and_cpu(seconds: float = 10.0) -> tuple[list[float], floa
             if got is not None and k >= RATE_HZ:
                 round_trips.append(got)
             if k == RATE_HZ:  # measure CPU after the first second (imports, start-up)
-                cpu_start, wall_cpu_start = _cpu_seconds(proc.pid), time.monotonic()
+                cpu_start, wall_cpu_start = _cpu_seconds_tree(proc.pid), time.monotonic()
             k += 1
             time.sleep(max(0.0, start_wall + k * period - time.monotonic()))
-        cpu = _cpu_seconds(proc.pid) - cpu_start
+        cpu = _cpu_seconds_tree(proc.pid) - cpu_start
         wall = time.monotonic() - wall_cpu_start
         return round_trips, cpu, wall
     finally:
         proc.terminate()
         proc.wait(timeout=10)
         conn.close()
+
+
+def cycle_cpu_in_flight(duration_s: float = 120.0) -> str:
+    """The cycle controller's CPU per second of flight: a lockstep ``sitl run cycle`` (the bridge
+    waits for each setpoint, so the companion does a real-time flight's work per vehicle second),
+    from the companion's summary: its process from the first sample on, plus its planner's solves."""
+    import json
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        done = subprocess.run([sys.executable, "-m", "sitl", "run", "cycle", "--duration", f"{duration_s:g}",
+                               "--no-figures", "--out", tmp], cwd=ROOT, capture_output=True, text=True)
+        path = Path(tmp) / "companion-summary.json"
+        if not path.exists():  # the verdict does not matter here, the flight's work does
+            return f"the cycle controller's CPU: no companion summary ({done.stdout.strip()[-200:]})"
+        summary = json.loads(path.read_text())
+    loop_cpu = summary["cpu_s"]
+    solves = summary["controller_summary"]["solves"]
+    flown = summary["flown_s"]
+    share = (loop_cpu + solves["cpu_s"]) / flown
+    return (f"the cycle controller (preset cycle) in a {flown:.0f} s lockstep flight: the 50 Hz process "
+            f"{loop_cpu:.1f} CPU s + its planner's {solves['solves']} solves {solves['cpu_s']:.1f} CPU s "
+            f"(median {solves['median_s']:.2f} s, p99 {solves['p99_s']:.2f} s wall) = {100 * share:.1f} % of one "
+            f"core at real time (issue 23's bar <= 50 %; solve p99 < the 30 s re-plan interval)")
 
 
 def main() -> list[str]:
@@ -164,6 +197,7 @@ def main() -> list[str]:
                  f"median {1e6 * _percentile(rtt, 0.5):.0f} us, p99 {1e6 * _percentile(rtt, 0.99):.0f} us")
     lines.append(f"CPU at {RATE_HZ} Hz real time: {cpu:.2f} s over {wall:.1f} s = {100 * cpu / wall:.1f} % of one core "
                  f"(goal < 5 %)")
+    lines.append(cycle_cpu_in_flight())
     return lines
 
 

@@ -125,6 +125,7 @@ class Companion:
         self.control_z0: float | None = None
         self.exit_mode: dict[str, Any] | None = None  # what link.mode_at_exit asked for, and the ack's result
         self.wall_start = clock()
+        self.cpu_at_first_sample: float | None = None  # this process's CPU seconds then (the flight's own from there)
 
     # -- logging -------------------------------------------------------------------------
     def log(self, line: str) -> None:
@@ -219,6 +220,7 @@ class Companion:
         if self.t0 is None:
             self.t0 = sample.t
             self.next_status_t = sample.t
+            self.cpu_at_first_sample = time.process_time()
         self.loop.in_control = self._mode_name(self.mode_seen) == "GUIDED" and not self.waiting_for_height
         setpoint = self.loop.fly(sample)
         # the link-loss timer runs from the sample's answer: a controller that waited for its planner
@@ -460,6 +462,7 @@ class Companion:
             "controller_summary": dict(self.controller.summary()),
             "first_sample_s": self.t0, "control_from_s": self.control_t0, "control_from_z_m": self.control_z0,
             "mode_at_exit": self.exit_mode,
+            "cpu_s": (time.process_time() - self.cpu_at_first_sample) if self.cpu_at_first_sample is not None else None,
         })
 
     def summary(self, data: dict[str, Any] | None = None) -> str:

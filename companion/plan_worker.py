@@ -64,11 +64,12 @@ def _serve(conn: Any, airframe: Airframe, params: PlanParams, forms: tuple[str, 
         if message[0] == "stop":
             return
         _, ident, form, values, drag = message
+        cpu = time.process_time()
         try:
             family, seconds = solver.solve(form, values, drag)
-            conn.send((ident, family, seconds, None))
+            conn.send((ident, family, seconds, time.process_time() - cpu, None))
         except Exception as err:  # a failed solve is an answer: the loop keeps its plan
-            conn.send((ident, None, 0.0, f"{type(err).__name__}: {err}"))
+            conn.send((ident, None, 0.0, time.process_time() - cpu, f"{type(err).__name__}: {err}"))
 
 
 @dataclass
@@ -76,6 +77,7 @@ class SolveStats:
     """Wall seconds per solve (building the solver included the first time), and how many were late or failed."""
 
     seconds: list[float] = field(default_factory=list)
+    cpu_s: float = 0.0  # the solves' CPU seconds, in whichever process they ran
     late: int = 0
     failed: int = 0
     errors: list[str] = field(default_factory=list)
@@ -84,7 +86,7 @@ class SolveStats:
         s = sorted(self.seconds)
         pick = (lambda q: s[min(len(s) - 1, int(q * len(s)))]) if s else (lambda q: None)
         return {"solves": len(s), "median_s": statistics.median(s) if s else None, "p99_s": pick(0.99),
-                "max_s": s[-1] if s else None, "late": self.late, "failed": self.failed,
+                "max_s": s[-1] if s else None, "cpu_s": self.cpu_s, "late": self.late, "failed": self.failed,
                 "errors": self.errors[:5]}
 
 
@@ -99,8 +101,8 @@ class PlanWorker:
         self.stats = SolveStats()
         self._ident = 0
         self._pending: tuple[int, float] | None = None  # (ident, due time)
-        self._inline_answer: tuple[CycleFamily | None, float, str | None] | None = None
-        self._early: tuple[int, Any, float, str | None] | None = None  # an answer received before its due time
+        self._inline_answer: tuple[CycleFamily | None, float, float, str | None] | None = None
+        self._early: tuple[int, Any, float, float, str | None] | None = None  # an answer received before its due time
         self._overdue = False  # polled at or after the due time without an answer (real time)
         if mode == "inline":
             self._solver = _Solver(airframe, params)
@@ -129,8 +131,9 @@ class PlanWorker:
         self._pending = (self._ident, t + self.latency_s)
         values = [float(v) for v in values]
         if self._conn is None:
+            cpu = time.process_time()
             family, seconds = self._solver.solve(form, values, float(drag_factor))
-            self._inline_answer = (family, seconds, None)
+            self._inline_answer = (family, seconds, time.process_time() - cpu, None)
         else:
             self._conn.send(("solve", self._ident, form, values, float(drag_factor)))
         return True
@@ -143,8 +146,8 @@ class PlanWorker:
         if self._conn is None:
             if t < due:
                 return False, None
-            family, seconds, error = self._inline_answer
-            return self._answer(family, seconds, error, late=False)
+            family, seconds, cpu, error = self._inline_answer
+            return self._answer(family, seconds, cpu, error, late=False)
         if self._early is None and self._conn.poll(0):
             self._early = self._conn.recv()
         if t < due:
@@ -154,17 +157,18 @@ class PlanWorker:
                 self._overdue = True  # real time: fly on, and count it late when it comes
                 return False, None
             self._early = self._conn.recv()  # lockstep: the vehicle waits for us, and so do we
-        got, family, seconds, error = self._early
+        got, family, seconds, cpu, error = self._early
         self._early = None
         assert got == ident, "plan worker: answers out of order"
-        return self._answer(family, seconds, error, self._overdue)
+        return self._answer(family, seconds, cpu, error, self._overdue)
 
-    def _answer(self, family: CycleFamily | None, seconds: float, error: str | None,
+    def _answer(self, family: CycleFamily | None, seconds: float, cpu: float, error: str | None,
                 late: bool) -> tuple[bool, CycleFamily | None]:
         self._pending = None
         self._inline_answer = None
         self._overdue = False
         self.stats.seconds.append(seconds)
+        self.stats.cpu_s += cpu
         if late:
             self.stats.late += 1
         if family is None:

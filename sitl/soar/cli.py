@@ -68,6 +68,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     least.add_argument("--low", type=float, default=None, help="lowest strength tried (default: the optimal least wind)")
     least.add_argument("--high", type=float, default=None, help="highest (default: the scenario's own)")
     least.add_argument("--tolerance", type=float, default=0.1, help="stop when the bracket is this narrow, m/s")
+    least.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a scenario key (dotted, the value as YAML), e.g. initial.z=10 or "
+                            "plant=point-mass; repeatable")
+
+
+def with_overrides(data: dict, settings: list[str]) -> dict:
+    """A scenario's data with ``KEY=VALUE`` overrides (dotted keys, YAML values); exit 2 on a bad one."""
+    import copy
+
+    import yaml
+
+    from companion.schema import ConfigError
+    from sitl.campaign.spec import set_path
+
+    out = copy.deepcopy(data)
+    for setting in settings:
+        key, sep, text = setting.partition("=")
+        if not sep or not key:
+            raise ConfigError("--set", f"{setting!r} is not KEY=VALUE")
+        set_path(out, key.strip(), yaml.safe_load(text))
+    return out
 
 
 def with_strength(scenario, value: float) -> dict:
@@ -92,7 +113,7 @@ def probe(scenario, base: dict, value: float, index: int) -> dict:
 def run(args: argparse.Namespace) -> int:
     from companion.schema import ConfigError
     from sitl.run.report import cycle_table_text
-    from sitl.run.scenario import load_scenario, scenario_file_data
+    from sitl.run.scenario import load_scenario, parse_scenario, scenario_file_data
     from sitl.run.offline import flight_report, fly_scenario, sustained
 
     scenario = load_scenario(args.scenario)
@@ -111,12 +132,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"{'SUSTAINED' if ok else 'NOT SUSTAINED'} {scenario.name}: aloft {flight.aloft_s:.1f} s of "
               f"{args.duration or scenario.duration_s:g}, {len(flight.cycles)} cycles")
         return 0 if ok else 1
+    base = scenario_file_data(args.scenario)
+    if args.set:
+        base = with_overrides(base, args.set)
+        scenario = parse_scenario(base, name=scenario.name, source=scenario.source)
     if scenario.wind_name not in OPTIMAL_LEAST_WIND:
         raise ConfigError("wind", f"least-wind needs a logistic or log profile, not {scenario.wind_name!r}")
     key, optimal = OPTIMAL_LEAST_WIND[scenario.wind_name]
     low = optimal if args.low is None else args.low
     high = scenario.wind_params[key] if args.high is None else args.high
-    base = scenario_file_data(args.scenario)
     probes = 0
     if not probe(scenario, base, high, probes)["sustained"]:
         print(f"not sustained at the upper end {key} = {high:g}: no least wind in [{low:g}, {high:g}]")
