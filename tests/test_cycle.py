@@ -141,3 +141,25 @@ def test_in_real_time_a_plan_that_is_not_in_at_its_due_time_is_flown_late():
         assert answered and got is not None and worker.stats.late == 1
     finally:
         worker.close()
+
+
+#: Two fits a point-mass flight made 30 s apart (logistic W0, zm, delta, base), and its drag factors:
+#: warm-started from the first's loop alone, the second's solve found a loop of k 1.48 where the
+#: elliptic guess finds 2.39, and the flight ditched on it.
+FIT_195 = ([7.599254173376162, 5.042518669542306, 0.6487214397502405, 0.1884345934534178], 0.9813026487587011)
+FIT_225 = ([7.608090081013916, 5.041527725407848, 0.6492047457725778, 0.18242306358531407], 0.9834822139612049)
+
+
+def test_a_solve_keeps_the_better_of_its_two_starts_and_a_flight_does_not_inherit_the_last_ones():
+    cold = CyclePlanner(VEHICLE, "logistic").solve(*FIT_225)
+    assert cold.k_nominal > 2.3
+    flown = PlanWorker(VEHICLE, PlanParams(), "inline", latency_s=0.0)
+    for t, fit in ((0.0, FIT_195), (30.0, FIT_225)):
+        flown.request(t, "logistic", *fit)
+        answered, family = flown.poll(t)
+        assert answered and family is not None
+    assert family.k_nominal == pytest.approx(cold.k_nominal, rel=1e-6)
+    # the next flight in this process starts from the guess alone, whatever flew before
+    fresh = PlanWorker(VEHICLE, PlanParams(), "inline", latency_s=0.0)
+    fresh.request(0.0, "logistic", *FIT_225)
+    assert np.array_equal(fresh.poll(0.0)[1].tables["z"], cold.tables["z"])
