@@ -55,13 +55,23 @@ def planner_values(profile: Any) -> tuple[str, list[float]]:
     if isinstance(profile, LogProfile):
         return "log", [profile.V_ref, profile.z0]
     if isinstance(profile, MonotoneProfile):
-        n = len(profile.weights)
-        if n > MONOTONE_TERMS:
-            raise ValueError(f"cycle planner: a monotone profile of {n} terms (at most {MONOTONE_TERMS})")
-        pad = MONOTONE_TERMS - n
-        centres = list(profile.centres) + [profile.centres[-1] if n else 0.0] * pad
-        return "monotone", [profile.base, profile.width] + list(profile.weights) + [0.0] * pad + centres
+        weights, centres = _at_most(MONOTONE_TERMS, profile.weights, profile.centres)
+        pad = MONOTONE_TERMS - len(weights)
+        centres = centres + [centres[-1] if centres else 0.0] * pad
+        return "monotone", [profile.base, profile.width] + weights + [0.0] * pad + centres
     raise ValueError(f"cycle planner: no planner form for a {type(profile).__name__}")
+
+
+def _at_most(n: int, weights: Sequence[float], centres: Sequence[float]) -> tuple[list[float], list[float]]:
+    """A monotone profile's steps cut to ``n`` terms (a fit over a tall height range has more bins
+    than the planner's form): the empty steps dropped, then the lightest adjacent pair merged into
+    one step of their summed weight at their weighted centre, until ``n`` are left."""
+    steps = [(float(w), float(c)) for w, c in zip(weights, centres) if w > 0.0]
+    while len(steps) > n:
+        i = min(range(len(steps) - 1), key=lambda j: steps[j][0] + steps[j + 1][0])
+        (w1, c1), (w2, c2) = steps[i], steps[i + 1]
+        steps[i:i + 2] = [(w1 + w2, (w1 * c1 + w2 * c2) / (w1 + w2))]
+    return [w for w, _ in steps], [c for _, c in steps]
 
 
 def symbolic_profile(form: str, values: Sequence[Any], log_z_ref: float = 10.0) -> Any:

@@ -163,3 +163,21 @@ def test_a_solve_keeps_the_better_of_its_two_starts_and_a_flight_does_not_inheri
     fresh = PlanWorker(VEHICLE, PlanParams(), "inline", latency_s=0.0)
     fresh.request(0.0, "logistic", *FIT_225)
     assert np.array_equal(fresh.poll(0.0)[1].tables["z"], cold.tables["z"])
+
+
+def test_a_monotone_fit_over_a_tall_range_is_cut_to_the_planners_terms_keeping_its_shape():
+    """A hand-over at 60 m makes a fit of more height bins than the planner's form holds (it
+    raised ValueError and ended the flight): the steps are merged, the profile nearly kept."""
+    from companion.cycle_plan import FORMS, MONOTONE_TERMS
+    from companion.wind_profile import MonotoneProfile
+
+    centres = tuple(0.5 + 0.5 * k for k in range(90))  # 0.5 m bins up to 45 m
+    layer = LogProfile(15.0, 0.03).gradient(np.array(centres))  # a step in every bin: merges matter
+    weights = tuple(float(g) * 0.5 if k % 7 else 0.0 for k, g in enumerate(layer))  # some empty bins
+    fitted = MonotoneProfile(base=0.1, weights=weights, centres=centres, width=0.4)
+    form, values = planner_values(fitted)
+    assert form == "monotone" and len(values) == FORMS["monotone"] == 2 * MONOTONE_TERMS + 2
+    planned = symbolic_profile(form, values)
+    heights = np.linspace(0.0, 45.0, 181)
+    assert np.max(np.abs(planned.speed(heights) - fitted.speed(heights))) < 0.1  # of 13 m/s
+    assert planned.speed(60.0) == pytest.approx(fitted.speed(60.0), abs=1e-9)  # no wind lost above the steps
