@@ -16,12 +16,11 @@ duration_s: 600.0
 criteria: {energy_slope_window_s: 400.0}
 lockstep_timeout_s: 60.0
 timeouts: {stall_s: 60.0}
-expect: fail           # measured over MAVLink: ditched at 123.6 s (z 0.0..29.2 m, n max 3.6). Plans 2-4,
-                       # from the companion's fits, were loops at z 2.5..14 m (k 2.3-2.8); plan 5 (at
-                       # 107 s) one at z 17.2..29.7 m with k 0.08, above the layer; the glider lost
-                       # its energy, the sea guard levelled the wings at 120 s. The same metrics again with
-                       # the companion's link_loss_s lifted to 30 s (a diagnosis run, not shipped).
-                       # On a machine loaded enough that a solve outlasts the companion's 1 s
-                       # wall-clock link-loss guard, the guard trips and the flight differs (seen:
-                       # ditched at 58.6 s). Offline (python -m sitl soar fly cycle-marine) it
-                       # sustains the 600 s, 84 cycles.
+expect: fail           # measured over MAVLink: ditched at 34.8 s. Its first fit (monotone, base -0.61
+                       # m/s over 2.5..27 m, gusts in it) gave a loop of k 0.07 at 16..32 m, above the
+                       # layer; the prior's k was 0.69, and the refusal of a poorer plan applies between
+                       # fits only. Offline (python -m sitl soar fly cycle-marine) the fit's loop is
+                       # fine (k 2.30) and the sea guard's wings-level recoveries at 17 and 21 s (in
+                       # the gusts) end it at 27 s; with cycle.guard.enabled false it stays up (120 s
+                       # checked). The held-out campaign cycle-ocean sustains 20 of 20 marine seeds
+                       # (101-120); this is seed 1 (docs/results/cycle.md).
