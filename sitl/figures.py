@@ -125,6 +125,16 @@ def all_figures(series: list[Series], out: Path, prefix: str = "", title: str = 
     ]
 
 
+def finish(fig, axes, path: Path, title: str = "") -> Path:
+    """Grid the axes, title the figure, lay it out and save it (the end of every figure here)."""
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def _save(fig, path: Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -46,9 +46,9 @@ def test_the_xml_states_si_units_and_says_where_numbers_come_from():
         assert phrase in text
 
 
-def test_drag_polar_holds_at_every_CL_the_glider_flies():
-    """CD = 0.033 + 0.019 CL^2 with CL the actual lift coefficient, through a manoeuvre."""
-    g = JSBSimGlider(CalmAir(), glide())
+def polar_error_through_a_manoeuvre(g, CD0: float, K: float) -> tuple[float, float]:
+    """(the largest |CD - (CD0 + K CL^2)|, the range of CL probed) over 4 s of rolling, CL the
+    actual lift coefficient; the glider is closed after."""
     f = g.fdm
     CLs, errors = [], []
     for i in range(int(4 / g.dt)):
@@ -58,10 +58,16 @@ def test_drag_polar_holds_at_every_CL_the_glider_flies():
             CL = f["aero/force/lift"] / qS
             CD = f["aero/force/drag"] / qS
             CLs.append(CL)
-            errors.append(abs(CD - (0.033 + 0.019 * CL * CL)))
-    assert max(errors) < 1e-9
-    assert max(CLs) - min(CLs) > 0.1  # the polar was probed over a range of CL
+            errors.append(abs(CD - (CD0 + K * CL * CL)))
     g.close()
+    return max(errors), max(CLs) - min(CLs)
+
+
+def test_drag_polar_holds_at_every_CL_the_glider_flies():
+    """CD = 0.033 + 0.019 CL^2 with CL the actual lift coefficient, through a manoeuvre."""
+    error, CL_range = polar_error_through_a_manoeuvre(JSBSimGlider(CalmAir(), glide()), 0.033, 0.019)
+    assert error < 1e-9
+    assert CL_range > 0.1  # the polar was probed over a range of CL
 
 
 def lift_curve() -> tuple[np.ndarray, np.ndarray]:

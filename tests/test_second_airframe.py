@@ -20,6 +20,7 @@ from sitl.plants.base import InitialState
 from sitl.plants.jsbsim_glider import FT, JSBSimGlider
 from sitl.plants.performance import bank_sine, bank_step, cl_hold_in_bank, cross_validate, trimmed_glide
 from sitl.wind import CalmAir
+from test_jsbsim_glider import polar_error_through_a_manoeuvre
 
 DS3M = "ds3m"
 PRESETS = ROOT.parent / "companion" / "presets"
@@ -81,17 +82,8 @@ def test_model_loads_from_the_repository_with_its_numbers():
 
 def test_drag_polar_holds_at_every_CL_it_flies():
     g = JSBSimGlider(CalmAir(), trimmed_glide(aircraft=DS3M), aircraft=DS3M)
-    f = g.fdm
-    CLs, errors = [], []
-    for i in range(int(4 / g.dt)):
-        g.step(0.8 * math.sin(3 * g.t))
-        if i % 6 == 0:
-            qS = f["aero/qbar-psf"] * f["metrics/Sw-sqft"]
-            CL, CD = f["aero/force/lift"] / qS, f["aero/force/drag"] / qS
-            CLs.append(CL)
-            errors.append(abs(CD - (0.018 + 0.0208 * CL * CL)))
-    assert max(errors) < 1e-9 and max(CLs) - min(CLs) > 0.1
-    g.close()
+    error, CL_range = polar_error_through_a_manoeuvre(g, 0.018, 0.0208)
+    assert error < 1e-9 and CL_range > 0.1
 
 
 def test_it_holds_its_CL_in_a_banked_glide():

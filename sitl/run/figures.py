@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sitl.figures import FIGURE_FILES, Series, _pyplot, _save, all_figures
+from sitl.figures import FIGURE_FILES, Series, _pyplot, _save, all_figures, finish
 from sitl.run.tlog_reader import FlightLog, bank, energies, named_values, position_enu
 
 __all__ = ["CYCLE_FIGURE_FILES", "FIGURE_FILES", "adaptation_figure", "energy_per_cycle_figure",
@@ -67,12 +67,7 @@ def energy_per_cycle_figure(cycles: list[dict], path: Path, title: str = "",
     bottom.set_ylabel("e = z + V²/2g (m)")
     bottom.set_xlabel("t (s)")
     bottom.legend(fontsize="small")
-    for ax in (top, bottom):
-        ax.grid(alpha=0.3)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return _save(fig, path)
+    return finish(fig, (top, bottom), path, title)
 
 
 def adaptation_figure(values: dict[str, tuple[np.ndarray, np.ndarray]], path: Path,

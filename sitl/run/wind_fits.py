@@ -51,7 +51,7 @@ def wind_fit_figure(records: list[dict[str, Any]], truth: Any, path: str | Path,
     fits = [r for r in records if r.get("kind") == "fit" and r.get("detail", {}).get("values")]
     if not fits:
         return None
-    from sitl.figures import _pyplot, _save
+    from sitl.figures import _pyplot, finish
 
     plt = _pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 4.5), sharey=True)
@@ -71,9 +71,4 @@ def wind_fit_figure(records: list[dict[str, Any]], truth: Any, path: str | Path,
     left.set_ylabel("z (m)")
     left.legend(fontsize=8, loc="upper left")
     left.set_title(f"{len(fits)} fits, {fits[0]['t']:.0f}..{fits[-1]['t']:.0f} s (dark: early)", fontsize=9)
-    for ax in (left, right):
-        ax.grid(alpha=0.3)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return _save(fig, path)
+    return finish(fig, (left, right), path, title)
