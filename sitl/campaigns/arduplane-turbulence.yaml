@@ -1,8 +1,7 @@
 # Issue 24's real-air bars through real ArduPlane: the hand-over flight in MIL-F-8785C light
 # turbulence, 600 s, five seeds, with SITL's ideal sensors and with ArduPlane's own sensors as a
 # small autopilot's (vehicle.sensors: realistic); issue 23's turbulent-air criterion (the
-# scenario's). The `marine` intensity (issue 23 item 7) has not landed on this branch: when it
-# does, uncomment its column.
+# scenario's). The same flights in the ocean's turbulence: the campaign arduplane-marine.
 #   python -m sitl campaign arduplane-turbulence --out out/campaign/arduplane-turbulence --workers 2
 description: hand-over through ArduPlane in MIL light turbulence, 600 s, 5 seeds, ideal and realistic sensors
 base: arduplane-json-handover-turbulence-light
@@ -12,7 +11,6 @@ axes:
   - name: air
     values:
       - {label: light, set: {turbulence.intensity: light}}
-      # - {label: marine, set: {turbulence.intensity: marine}}   # issue 23 item 7, when it lands
   - name: sensors
     values:
       - {label: ideal, set: {vehicle.sensors: ideal}}
