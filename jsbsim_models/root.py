@@ -16,3 +16,19 @@ def aircraft_file(name: str = ALBATROSS) -> Path:
     if not path.is_file():
         raise FileNotFoundError(f"JSBSim aircraft {name!r} not found at {path}")
     return path
+
+
+def load_fdm(aircraft: str = ALBATROSS, dt: float = 1.0 / 150.0):
+    """A quiet ``jsbsim.FGFDMExec`` on this root with ``aircraft`` loaded and its step ``dt`` set."""
+    import jsbsim  # the world's dependency (the [sitl] extra), imported where a model is built
+
+    jsbsim.FGJSBBase().debug_lvl = 0
+    fdm = jsbsim.FGFDMExec(str(ROOT))
+    fdm.set_debug_level(0)
+    fdm.set_aircraft_path("aircraft")
+    fdm.set_engine_path("engine")
+    fdm.set_systems_path("systems")
+    if not fdm.load_model(aircraft):
+        raise RuntimeError(f"JSBSim could not load aircraft {aircraft!r} from {ROOT}")
+    fdm.set_dt(dt)
+    return fdm

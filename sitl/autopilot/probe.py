@@ -25,22 +25,12 @@ class LoopProbe:
     """One frozen albatross whose loops run on given measurements at frame time ``dt``."""
 
     def __init__(self, config: InnerLoopConfig, dt: float) -> None:
-        import jsbsim
-
-        from jsbsim_models.root import ALBATROSS, ROOT
+        from jsbsim_models.root import ALBATROSS, load_fdm
 
         if not dt > 0:
             raise ValueError(f"dt must be > 0, got {dt}")
         self.config, self.dt = config, dt
-        jsbsim.FGJSBBase().debug_lvl = 0
-        fdm = jsbsim.FGFDMExec(str(ROOT))
-        fdm.set_debug_level(0)
-        fdm.set_aircraft_path("aircraft")
-        fdm.set_engine_path("engine")
-        fdm.set_systems_path("systems")
-        if not fdm.load_model(ALBATROSS):
-            raise RuntimeError(f"JSBSim could not load {ALBATROSS!r}")
-        fdm.set_dt(dt)
+        fdm = load_fdm(ALBATROSS, dt)
         for name, value in loop_properties(config).items():
             fdm[name] = value
         fdm["ap/engaged"] = 0.0

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from jsbsim_models.root import ALBATROSS, ROOT, aircraft_file
+from jsbsim_models.root import ALBATROSS, aircraft_file, load_fdm
 from sitl.air import AirSpec, TurbulenceSpec
 from sitl.aircraft import aircraft as aircraft_spec
 from sitl.autopilot import InnerLoopConfig, SurfaceCommands, loop_properties
@@ -73,8 +73,6 @@ class JSBSimGlider:
     def __init__(self, wind: WindProfile, initial: InitialState, dt: float = 1 / 120,
                  CL_target: float | None = None, *, latitude_deg: float = 0.0, longitude_deg: float = 0.0,
                  aircraft: str = ALBATROSS, air: AirSpec | None = None, **loop_options: object) -> None:
-        import jsbsim  # heavy: imported only when a JSBSim plant is built
-
         if not dt > 0:
             raise ValueError(f"dt must be > 0, got {dt}")
         if not initial.V > 0:
@@ -109,15 +107,7 @@ class JSBSimGlider:
         self.ditch_reason: str | None = None
         self._ditch_time: float | None = None
 
-        jsbsim.FGJSBBase().debug_lvl = 0
-        fdm = jsbsim.FGFDMExec(str(ROOT))
-        fdm.set_debug_level(0)
-        fdm.set_aircraft_path("aircraft")
-        fdm.set_engine_path("engine")
-        fdm.set_systems_path("systems")
-        if not fdm.load_model(aircraft):
-            raise RuntimeError(f"JSBSim could not load aircraft {aircraft!r} from {ROOT}")
-        fdm.set_dt(dt)
+        fdm = load_fdm(aircraft, dt)
         self.fdm = fdm
         for name, value in loop_properties(self.loop_config).items():
             fdm[name] = value
