@@ -46,9 +46,12 @@ class _Solver:
             planner = _SOLVERS[key] = CyclePlanner(self.airframe, form, self.params)
         return planner
 
-    def solve(self, form: str, values: Sequence[float], drag_factor: float) -> tuple[CycleFamily | None, float]:
-        start = time.perf_counter()
-        return self.planner(form).solve(values, drag_factor), time.perf_counter() - start
+    def solve(self, form: str, values: Sequence[float],
+              drag_factor: float) -> tuple[CycleFamily | None, float, float]:
+        """(the family or None, wall seconds, CPU seconds of this process) of one solve."""
+        start, cpu = time.perf_counter(), time.process_time()
+        family = self.planner(form).solve(values, drag_factor)
+        return family, time.perf_counter() - start, time.process_time() - cpu
 
 
 _SOLVERS: dict[tuple[Airframe, PlanParams, str], CyclePlanner] = {}
@@ -64,12 +67,10 @@ def _serve(conn: Any, airframe: Airframe, params: PlanParams, forms: tuple[str, 
         if message[0] == "stop":
             return
         _, ident, form, values, drag = message
-        cpu = time.process_time()
         try:
-            family, seconds = solver.solve(form, values, drag)
-            conn.send((ident, family, seconds, time.process_time() - cpu, None))
+            conn.send((ident, *solver.solve(form, values, drag), None))
         except Exception as err:  # a failed solve is an answer: the loop keeps its plan
-            conn.send((ident, None, 0.0, time.process_time() - cpu, f"{type(err).__name__}: {err}"))
+            conn.send((ident, None, 0.0, 0.0, f"{type(err).__name__}: {err}"))
 
 
 @dataclass
@@ -131,9 +132,7 @@ class PlanWorker:
         self._pending = (self._ident, t + self.latency_s)
         values = [float(v) for v in values]
         if self._conn is None:
-            cpu = time.process_time()
-            family, seconds = self._solver.solve(form, values, float(drag_factor))
-            self._inline_answer = (family, seconds, time.process_time() - cpu, None)
+            self._inline_answer = (*self._solver.solve(form, values, float(drag_factor)), None)
         else:
             self._conn.send(("solve", self._ident, form, values, float(drag_factor)))
         return True
