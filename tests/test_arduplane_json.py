@@ -161,9 +161,12 @@ def test_sitl_run_flies_the_companion_on_arduplane_on_the_json_albatross(ardupla
     companion_log = (out / "companion.log").read_text()
     assert "streams at 50 Hz by SET_MESSAGE_INTERVAL" in companion_log
     assert_esc_kept_the_stream_rate(report["companion_summary"])
-    # heights from ArduPlane's telemetry (home at sea level) within the physics' own
+    # heights from ArduPlane's telemetry (home at sea level) are the physics' own: above the sea,
+    # below the tow, and the lowest as the JSON peer's truth has it (where the 6 s of flight fall
+    # after the release varies from run to run, so the heights themselves do: 9-17 m lowest seen)
     lo, hi = report["metrics"]["z_range"]
-    assert 10.0 < lo < hi < 32.0, (lo, hi)
+    truth_lowest = report["truth"]["z_min_m"]
+    assert 0.0 < lo < hi < 32.0 and abs(lo - truth_lowest) < 1.5, (lo, hi, truth_lowest)
     bridge = (out / "bridge.log").read_text()
     assert "bridge summary: mode=json" in bridge and "lost=0" in bridge
 
