@@ -40,6 +40,24 @@ def run_cli():
 
 
 @pytest.fixture
+def run_scenario(run_cli, tmp_path):
+    """Fly scenario data (a shipped scenario's, edited) with ``sitl run --no-figures`` into
+    tmp_path/run; return (the CompletedProcess, report.json's data, the run folder)."""
+    import json
+
+    import yaml
+
+    def _fly(data: dict, *args: str, name: str = "scenario", timeout: float = 180) -> tuple:
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        out = tmp_path / "run"
+        done = run_cli("sitl", "run", path, "--out", out, "--no-figures", *args, timeout=timeout)
+        return done, json.loads((out / "report.json").read_text()), out
+
+    return _fly
+
+
+@pytest.fixture
 def arduplane_binary(monkeypatch):
     """ArduPlane SITL as configured: $ARDUPLANE_BINARY, else ../shared/ardupilot/arduplane next to
     the repository (the workplace's and CI's configuration); the test skips, saying why, without it."""

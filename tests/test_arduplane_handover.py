@@ -8,7 +8,6 @@ released 35 m up into LOITER, GUIDED at 26 m, 8 s of the loiter law, back to LOI
 
 from __future__ import annotations
 
-import json
 
 import pytest
 
@@ -46,21 +45,15 @@ def test_mode_changes_come_from_the_heartbeats():
     assert [(m["t"], m["mode"]) for m in out] == [(None, "LOITER"), (12.5, "GUIDED"), (12.5, "LOITER")]
 
 
-def test_the_companion_takes_over_from_arduplanes_loiter_and_hands_back(arduplane_binary, run_cli, tmp_path):
+def test_the_companion_takes_over_from_arduplanes_loiter_and_hands_back(arduplane_binary, run_scenario):
     """Real ArduPlane + JSON albatross + companion (about 15 s): LOITER -> GUIDED below 26 m -> LOITER."""
-    import yaml
-
     scenario = scenario_file_data("arduplane-json-handover-loiter")
     scenario["initial"]["z"] = 35.0
     scenario["companion"]["config"]["link"]["guided_below_m"] = 26.0
     # capped at 3x real time: ArduPlane loiters while the companion starts (1-2 s of wall time), so
     # the glider is still above 26 m when it does (uncapped the pair runs 20-26x without it)
     scenario["vehicle"]["speedup"] = 3.0
-    path = tmp_path / "handover.yaml"
-    path.write_text(yaml.safe_dump(scenario))
-    out = tmp_path / "run"
-    done = run_cli("sitl", "run", path, "--out", out, "--duration", "8", "--no-figures", timeout=180)
-    report = json.loads((out / "report.json").read_text())
+    done, report, out = run_scenario(scenario, "--duration", "8", name="handover")
     assert report["error"] is None, (done.stdout, done.stderr, report["error"])
     modes = [m["mode"] for m in report["link"]["modes"]]
     assert modes[-3:] == ["LOITER", "GUIDED", "LOITER"], modes

@@ -221,7 +221,7 @@ def test_arduplane_follows_the_companions_pitch_setpoint(arduplane_binary, tmp_p
     assert flown[9.0] - flown[-3.0] > 8.0, flown
 
 
-def test_the_loiter_law_soars_through_arduplane_for_a_minute(arduplane_binary, run_cli, tmp_path):
+def test_the_loiter_law_soars_through_arduplane_for_a_minute(arduplane_binary, run_scenario):
     """The loiter law through real ArduPlane (about 35 s): a minute of its loop without touching 1 m,
     banked past ArduPlane's default 60 deg limit (the scenario raises ROLL_LIMIT_DEG to 85). Over
     300 s it stays up and energy-neutral in 4 of 4 flights (docs/arduplane.md).
@@ -230,20 +230,13 @@ def test_the_loiter_law_soars_through_arduplane_for_a_minute(arduplane_binary, r
     flies alone for as long as the companion takes to start, in vehicle time at the pair's speed
     (uncapped, 5-10x: once, under the full suite's load, 13 s alone took the glider from 18 m
     to 6.7 m before the loop began, and it ditched)."""
-    import json
     import re
-
-    import yaml
 
     from sitl.run.scenario import scenario_file_data
 
     scenario = scenario_file_data("arduplane-json-soar-loiter")
     scenario["vehicle"]["speedup"] = 4.0
-    path = tmp_path / "arduplane-json-soar-loiter.yaml"
-    path.write_text(yaml.safe_dump(scenario))
-    out = tmp_path / "run"
-    done = run_cli("sitl", "run", path, "--out", out, "--duration", "60", "--no-figures", timeout=240)
-    report = json.loads((out / "report.json").read_text())
+    done, report, out = run_scenario(scenario, "--duration", "60", name="arduplane-json-soar-loiter", timeout=240)
     assert done.returncode == 0, (done.stdout, done.stderr, report.get("failed"), report["metrics"]["z_range"])
     assert report["metrics"]["ditch_time"] is None and report["metrics"]["z_range"][0] >= 1.0
     companion_log = (out / "companion.log").read_text()

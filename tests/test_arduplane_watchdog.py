@@ -60,21 +60,15 @@ def test_the_json_answers_carry_the_imu_noise():
     assert 0.4 < sd < 0.6, sd
 
 
-def test_the_watchdog_levels_the_wings_when_the_companion_dies_and_hands_back(arduplane_binary, run_cli, tmp_path):
+def test_the_watchdog_levels_the_wings_when_the_companion_dies_and_hands_back(arduplane_binary, run_scenario):
     """Real ArduPlane with the Lua script, the companion SIGKILLed 6 s into its flight and restarted."""
-    import yaml
-
     from sitl.run.arduplane_check import read_messages
 
     scenario = scenario_file_data("arduplane-json-watchdog-restart")
     scenario["vehicle"]["speedup"] = 2.0
     scenario["duration_s"] = 14.0
     scenario["companion_restart"] = {"kill_at_s": 6.0, "restart_after_s": 0.5}
-    path = tmp_path / "watchdog.yaml"
-    path.write_text(yaml.safe_dump(scenario))
-    out = tmp_path / "run"
-    done = run_cli("sitl", "run", path, "--out", out, "--no-figures", timeout=180)
-    report = json.loads((out / "report.json").read_text())
+    done, report, out = run_scenario(scenario, name="watchdog")
     assert report["error"] is None, (done.stdout, done.stderr, report["error"])
     texts = [m.text for m in read_messages(out / "gcs.tlog", ("STATUSTEXT",))]
     assert "companion watchdog: loaded" in texts, texts
