@@ -8,7 +8,6 @@ released 35 m up into LOITER, GUIDED at 26 m, 8 s of the loiter law, back to LOI
 
 from __future__ import annotations
 
-
 import pytest
 
 from companion.config import load_config
