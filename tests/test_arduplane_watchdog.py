@@ -71,7 +71,9 @@ def test_the_watchdog_levels_the_wings_when_the_companion_dies_and_hands_back(ar
     done, report, out = run_scenario(scenario, name="watchdog")
     assert report["error"] is None, (done.stdout, done.stderr, report["error"])
     texts = [m.text for m in read_messages(out / "gcs.tlog", ("STATUSTEXT",))]
-    assert "companion watchdog: loaded" in texts, texts
+    # the script runs: its "loaded" goes out once at boot, before the GCS link may listen (missed
+    # once under the full suite's load), so any of its messages counts; the trips below are its own
+    assert any(t.startswith("companion watchdog:") for t in texts), texts
     modes = [(m["t"], m["mode"]) for m in report["link"]["modes"]]
     names = [name for _, name in modes]
     # GUIDED (the companion) > FBWA (the watchdog, the companion dead) > GUIDED (the new one) > FBWA
